@@ -1,0 +1,30 @@
+"""Elastic solid in the total Lagrangian frame (large deformation), displacement formulation."""
+import ufl
+
+from .kinematics import deformation_gradient, green_lagrange_strain
+
+
+def first_piola_kirchhoff(d, material):
+    """P = F S(E)."""
+    F = deformation_gradient(d)
+    return F * material.second_piola_kirchhoff(green_lagrange_strain(F))
+
+
+def solid_residual(d, eta, material, rho, dx, acceleration=None, body_acceleration=None):
+    """Weak momentum balance on the reference configuration, tested with eta, without boundary loads:
+
+        int rho (a - g) . eta + P(d) : grad(eta)  dX,
+
+    ``acceleration`` is the time-discrete second derivative of d (None: static), ``body_acceleration`` g a
+    body force per unit mass (gravity)."""
+    residual = ufl.inner(first_piola_kirchhoff(d, material), ufl.grad(eta)) * dx
+    if acceleration is not None:
+        residual += rho * ufl.inner(acceleration, eta) * dx
+    if body_acceleration is not None:
+        residual -= rho * ufl.inner(body_acceleration, eta) * dx
+    return residual
+
+
+def dead_traction(traction, eta, ds):
+    """The work of a traction given per unit reference area (move to the residual with a minus sign)."""
+    return ufl.inner(traction, eta) * ds

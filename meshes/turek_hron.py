@@ -1,0 +1,201 @@
+"""Turek & Hron (2006) FSI benchmark: a channel with a rigid cylinder and an elastic bar attached behind it.
+
+The rigid cylinder is a hole in the mesh. The bar ("flag") is meshed together with the fluid: the two surfaces
+come out of one OCC fragment, so they share the curves (and therefore the mesh nodes) of the fluid-flag
+interface. The bar's free end is split at its midpoint, so the control point A is a mesh vertex.
+
+Physical groups (see ``CELL_TAGS`` / ``FACET_TAGS``):
+
+- cells ``fluid`` and ``flag``;
+- facets ``inlet`` (x = 0), ``outlet`` (x = length), ``walls`` (y = 0 and y = height), ``cylinder`` (the
+  fluid-wetted part of the circle), ``flag_interface`` (the three sides of the bar wetted by the fluid,
+  interior facets of the mesh) and ``flag_clamp`` (the short arc where the bar is clamped to the cylinder,
+  exterior facets of the flag).
+"""
+import math
+from dataclasses import dataclass
+
+import gmsh
+
+CELL_TAGS = {"fluid": 1, "flag": 2}
+# Facet tags do not reuse the cell tag numbers, so a tag printed in a log or seen in an output file is unambiguous.
+FACET_TAGS = {
+    "inlet": 11,
+    "outlet": 12,
+    "walls": 13,
+    "cylinder": 14,
+    "flag_interface": 15,
+    "flag_clamp": 16,
+}
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """Geometry [m] and element sizes [m] at refinement 0; defaults are the benchmark geometry."""
+
+    length: float = 2.5
+    height: float = 0.41
+    cylinder_center_x: float = 0.2
+    cylinder_center_y: float = 0.2
+    cylinder_radius: float = 0.05
+    # Measured from the cylinder's downstream point (cylinder_center_x + cylinder_radius) to the bar's free end.
+    flag_length: float = 0.35
+    flag_height: float = 0.02
+    # Element size away from the body (channel walls, inlet, outlet, far wake).
+    size_far: float = 0.025
+    # Element size on the cylinder.
+    size_cylinder: float = 0.0025
+    # Element size on the flag's boundary and inside the flag.
+    size_flag: float = 0.004
+    # Distance from the body over which the size grows linearly from the body sizes to size_far.
+    size_growth_distance: float = 0.15
+
+    def __post_init__(self):
+        if not 0 < self.flag_height < 2 * self.cylinder_radius:
+            raise ValueError("flag_height must be positive and smaller than the cylinder diameter")
+        cx, cy, r = self.cylinder_center_x, self.cylinder_center_y, self.cylinder_radius
+        if not (cx - r > 0 and cy - r > 0 and cy + r < self.height):
+            raise ValueError("the cylinder must lie strictly inside the channel")
+        if not 0 < self.flag_length < self.length - (cx + r):
+            raise ValueError("flag_length must be positive and the flag must end inside the channel")
+        sizes = (self.size_far, self.size_cylinder, self.size_flag, self.size_growth_distance)
+        if min(sizes) <= 0:
+            raise ValueError("element sizes and size_growth_distance must be positive")
+
+    @property
+    def flag_end_x(self) -> float:
+        """x of the bar's free end."""
+        return self.cylinder_center_x + self.cylinder_radius + self.flag_length
+
+    @property
+    def point_a(self) -> tuple[float, float]:
+        """The control point A: midpoint of the bar's free end."""
+        return (self.flag_end_x, self.cylinder_center_y)
+
+
+def build(params: Parameters, refinement: int = 0) -> None:
+    """Fill the current (empty) gmsh model with the geometry and physical groups and mesh it in 2D.
+
+    Call on one rank only, with gmsh initialised by the caller. Every element size is divided by
+    ``2**refinement``.
+    """
+    _set_mesh_options()
+    occ = gmsh.model.occ
+    cx, cy, r = params.cylinder_center_x, params.cylinder_center_y, params.cylinder_radius
+    half_height = params.flag_height / 2
+    x_end = params.flag_end_x
+
+    channel = occ.addRectangle(0, 0, 0, params.length, params.height)
+    disk = occ.addDisk(cx, cy, 0, r, r)
+    # The bar starts at the cylinder centre and is trimmed by the disk below. Its free end is two segments
+    # meeting at A, so A becomes a geometry point and hence a mesh vertex.
+    bar_corners = [
+        (cx, cy - half_height),
+        (x_end, cy - half_height),
+        params.point_a,
+        (x_end, cy + half_height),
+        (cx, cy + half_height),
+    ]
+    bar_points = [occ.addPoint(x, y, 0) for x, y in bar_corners]
+    bar_lines = [occ.addLine(bar_points[i], bar_points[(i + 1) % len(bar_points)]) for i in range(len(bar_points))]
+    bar = occ.addPlaneSurface([occ.addCurveLoop(bar_lines)])
+
+    channel_without_disk, _ = occ.cut([(2, channel)], [(2, disk)], removeTool=False)
+    flag_piece, _ = occ.cut([(2, bar)], [(2, disk)])
+    # Fragmenting makes the fluid and the flag share their common curves: a conforming mesh across the interface.
+    _, children = occ.fragment(channel_without_disk, flag_piece)
+    occ.synchronize()
+
+    # children lists, per input (objects then tools), the surfaces it became: the flag pieces map to the flag,
+    # the channel to fluid and flag together.
+    flag_surfaces = sorted({tag for child in children[len(channel_without_disk):] for _, tag in child})
+    channel_surfaces = {tag for child in children[: len(channel_without_disk)] for _, tag in child}
+    fluid_surfaces = sorted(channel_surfaces - set(flag_surfaces))
+    gmsh.model.addPhysicalGroup(2, fluid_surfaces, CELL_TAGS["fluid"], name="fluid")
+    gmsh.model.addPhysicalGroup(2, flag_surfaces, CELL_TAGS["flag"], name="flag")
+
+    curves = _classify_curves(params, fluid_surfaces, flag_surfaces)
+    for name, tag in FACET_TAGS.items():
+        gmsh.model.addPhysicalGroup(1, curves[name], tag, name=name)
+
+    _set_size_fields(params, refinement, curves)
+    gmsh.model.mesh.generate(2)
+
+
+def _classify_curves(params: Parameters, fluid_surfaces: list[int], flag_surfaces: list[int]) -> dict[str, list[int]]:
+    """The curves of every facet group, by topology where it is exact and by bounding box otherwise."""
+    def boundary(surfaces):
+        return {tag for _, tag in gmsh.model.getBoundary([(2, s) for s in surfaces], combined=False, oriented=False)}
+
+    fluid_boundary, flag_boundary = boundary(fluid_surfaces), boundary(flag_surfaces)
+    curves = {name: [] for name in FACET_TAGS}
+    curves["flag_interface"] = sorted(fluid_boundary & flag_boundary)
+    curves["flag_clamp"] = sorted(flag_boundary - fluid_boundary)
+
+    # OCC bounding boxes are padded by the geometric tolerance (~1e-7), far below any feature size.
+    tol = 1e-6 * max(params.length, params.height)
+    cx, cy, r = params.cylinder_center_x, params.cylinder_center_y, params.cylinder_radius
+    for curve in sorted(fluid_boundary - flag_boundary):
+        xmin, ymin, _, xmax, ymax, _ = gmsh.model.getBoundingBox(1, curve)
+        if xmax < tol:
+            curves["inlet"].append(curve)
+        elif xmin > params.length - tol:
+            curves["outlet"].append(curve)
+        elif ymax < tol or ymin > params.height - tol:
+            curves["walls"].append(curve)
+        elif xmin > cx - r - tol and xmax < cx + r + tol and ymin > cy - r - tol and ymax < cy + r + tol:
+            curves["cylinder"].append(curve)
+        else:
+            raise RuntimeError(f"curve {curve} with bounding box {(xmin, ymin, xmax, ymax)} matches no facet group")
+    missing = [name for name, tags in curves.items() if not tags]
+    if missing:
+        raise RuntimeError(f"no curves found for facet groups {missing}")
+    return curves
+
+
+def _set_size_fields(params: Parameters, refinement: int, curves: dict[str, list[int]]) -> None:
+    """Background size: fine on the cylinder and the flag, growing linearly with distance to size_far."""
+    scale = 2.0**-refinement
+    size_far = params.size_far * scale
+    field = gmsh.model.mesh.field
+
+    def distance_threshold(curve_tags, size_body, dist_min):
+        # The distance is measured to points sampled on each curve; sampling at a quarter of the body size keeps
+        # the size on the curve itself within a few percent of size_body.
+        longest = max(gmsh.model.occ.getMass(1, c) for c in curve_tags)
+        distance = field.add("Distance")
+        field.setNumbers(distance, "CurvesList", curve_tags)
+        field.setNumber(distance, "Sampling", math.ceil(4 * longest / size_body) + 1)
+        threshold = field.add("Threshold")
+        field.setNumber(threshold, "InField", distance)
+        field.setNumber(threshold, "SizeMin", size_body)
+        field.setNumber(threshold, "SizeMax", size_far)
+        field.setNumber(threshold, "DistMin", dist_min)
+        field.setNumber(threshold, "DistMax", dist_min + params.size_growth_distance)
+        return threshold
+
+    cylinder_size = distance_threshold(curves["cylinder"] + curves["flag_clamp"], params.size_cylinder * scale, 0.0)
+    # No point of the flag is farther than flag_height/2 from its boundary, so holding size_flag up to that
+    # distance makes the flag's interior uniformly size_flag.
+    flag_size = distance_threshold(
+        curves["flag_interface"] + curves["flag_clamp"], params.size_flag * scale, params.flag_height / 2
+    )
+    background = field.add("Min")
+    field.setNumbers(background, "FieldsList", [cylinder_size, flag_size])
+    field.setAsBackgroundMesh(background)
+
+
+def _set_mesh_options() -> None:
+    """Options that fix the mesh: explicit, so a caller's or a newer gmsh's defaults cannot change it."""
+    gmsh.option.setNumber("General.Terminal", 0)
+    # One thread: the 2D mesher's result does not depend on thread scheduling.
+    gmsh.option.setNumber("General.NumThreads", 1)
+    gmsh.option.setNumber("Mesh.MaxNumThreads2D", 1)
+    gmsh.option.setNumber("Mesh.Algorithm", 6)  # Frontal-Delaunay
+    gmsh.option.setNumber("Mesh.RandomSeed", 1)
+    gmsh.option.setNumber("Mesh.ElementOrder", 1)
+    gmsh.option.setNumber("Mesh.RecombineAll", 0)
+    # Only the background field sets sizes (no point sizes, no interpolation from boundary sizes).
+    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)

@@ -1,0 +1,72 @@
+"""Command line: ``mitral-fsi run|validate|mesh SCENE.yaml [--set key.path=value ...] [--output DIR]``.
+
+Exit codes: 0 success, 2 bad input (the scene file, an override, a mesh tag), 3 a run that stopped because a
+step did not converge after its retries (the message gives the SNES reason).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+EXIT_BAD_INPUT = 2
+EXIT_SOLVE_FAILED = 3
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="mitral-fsi", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name, text in (("run", "solve the scene and write its results"),
+                       ("validate", "check the scene file and its mesh tags; no solve"),
+                       ("mesh", "write the scene's mesh with its cell and facet tags to XDMF")):
+        p = sub.add_parser(name, help=text, description=text)
+        p.add_argument("scene", help="scene YAML file (see configs/)")
+        p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                       help="override a scene key, e.g. --set time.dt=0.01 --set mesh.refinement=1")
+        p.add_argument("--output", default=None, help="results folder (default: output.directory or results/<name>)")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    # The MPI library must be loaded before dolfinx/petsc4py (the MPICH wheel): import it first, always.
+    from mpi4py import MPI
+    from .schema import ConfigError
+    from .config import load_scene
+
+    comm = MPI.COMM_WORLD
+
+    def fail(code: int, message: str) -> int:
+        if comm.rank == 0:
+            print(f"mitral-fsi: error: {message}", file=sys.stderr, flush=True)
+        return code
+
+    try:
+        scene = load_scene(args.scene, tuple(args.overrides))
+        if args.command == "validate":
+            from .domain import build_parent_mesh
+            parent = build_parent_mesh(scene.mesh, comm)  # the builder really produces every tag named
+            if comm.rank == 0:
+                print(f"{args.scene}: valid ({scene.name}; physics {', '.join(scene.physics)}; "
+                      f"{parent.mesh.topology.index_map(2).size_global} cells)")
+            return 0
+        if args.command == "mesh":
+            from .mesh_output import write_tagged_mesh
+            path = write_tagged_mesh(scene, comm, args.output)
+            if comm.rank == 0:
+                print(f"mesh with cell and facet tags written to {path}")
+            return 0
+        from .simulation import Simulation, SimulationError
+        simulation = Simulation(scene, comm, args.output)
+        try:
+            simulation.run()
+        except SimulationError as err:
+            return fail(EXIT_SOLVE_FAILED, str(err))
+        if comm.rank == 0:
+            print(f"results in {simulation.output_dir}")
+        return 0
+    except ConfigError as err:
+        return fail(EXIT_BAD_INPUT, str(err))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

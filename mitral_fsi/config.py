@@ -1,0 +1,416 @@
+"""The scene: one typed, frozen configuration object, from YAML to every module.
+
+``load_scene(path, overrides)`` reads a YAML file, applies ``--set key.path=value`` overrides, converts it into
+:class:`Scene` (see ``schema.py`` for the checks every field gets) and then checks what needs the whole scene:
+boundary and domain names against the mesh builder's tag tables, fields and quantities against the physics
+that are present. Every failure is a :class:`ConfigError` naming the key path and the allowed values.
+
+Units are SI throughout (m, s, kg, Pa, Pa s).
+"""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+
+from mitral_fsi import meshes
+from .expressions import parse_expression
+from .schema import ConfigError, from_mapping, rng, set_by_path
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Time functions: every boundary load is  value(x) * f(t)
+# ----------------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ConstantInTime:
+    kind: Literal["constant"] = "constant"
+    value: float = 1.0
+
+    def __call__(self, t: float) -> float:
+        return self.value
+
+
+@dataclass(frozen=True)
+class LinearRamp:
+    """``a * t / T + b`` (the seed's apex pressure and aortic outflow velocity)."""
+
+    kind: Literal["linear_ramp"] = "linear_ramp"
+    a: float = 1.0
+    T: float = field(default=1.0, metadata=rng(gt=0, unit="s"))
+    b: float = 0.0
+
+    def __call__(self, t: float) -> float:
+        return self.a * t / self.T + self.b
+
+
+@dataclass(frozen=True)
+class CosineRamp:
+    """``value * (1 - cos(pi t / T)) / 2`` for t < T, ``value`` after (the Turek-Hron inflow ramp)."""
+
+    kind: Literal["cosine_ramp"] = "cosine_ramp"
+    value: float = 1.0
+    T: float = field(default=2.0, metadata=rng(gt=0, unit="s"))
+
+    def __call__(self, t: float) -> float:
+        return self.value * (0.5 * (1.0 - math.cos(math.pi * t / self.T)) if t < self.T else 1.0)
+
+
+@dataclass(frozen=True)
+class Tabulated:
+    """Piecewise linear through ``(times[i], values[i])``, constant outside the table."""
+
+    kind: Literal["table"] = "table"
+    times: tuple[float, ...] = (0.0, 1.0)
+    values: tuple[float, ...] = (1.0, 1.0)
+
+    def __post_init__(self):
+        if len(self.times) != len(self.values):
+            raise ConfigError("values", f"has {len(self.values)} entries but times has {len(self.times)}")
+        if len(self.times) < 1:
+            raise ConfigError("times", "needs at least one point")
+        if any(b <= a for a, b in zip(self.times, self.times[1:])):
+            raise ConfigError("times", "must increase strictly")
+
+    def __call__(self, t: float) -> float:
+        import numpy as np
+        return float(np.interp(t, self.times, self.values))
+
+
+TimeFunction = ConstantInTime | LinearRamp | CosineRamp | Tabulated
+ScalarValue = float | str          # a number or an expression in x, y (see expressions.py)
+VectorValue = tuple[ScalarValue, ScalarValue]
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Boundary conditions (by tag name)
+# ----------------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class NoSlip:
+    """Fluid velocity zero on fixed walls."""
+
+    boundaries: tuple[str, ...]
+    kind: Literal["no_slip"] = "no_slip"
+
+
+@dataclass(frozen=True)
+class VelocityInlet:
+    """Prescribed fluid velocity ``value(x, y) * time_function(t)``."""
+
+    boundaries: tuple[str, ...]
+    value: VectorValue
+    kind: Literal["velocity"] = "velocity"
+    time_function: TimeFunction = ConstantInTime()
+
+    def __post_init__(self):
+        for i, v in enumerate(self.value):
+            parse_expression(v, f"value[{i}]")
+
+
+@dataclass(frozen=True)
+class PressureTraction:
+    """Normal traction ``-p n`` with ``p = value(x, y) * time_function(t)`` (a pressure inlet or outlet)."""
+
+    boundaries: tuple[str, ...]
+    value: ScalarValue
+    kind: Literal["pressure"] = "pressure"
+    time_function: TimeFunction = ConstantInTime()
+
+    def __post_init__(self):
+        parse_expression(self.value, "value")
+
+
+FluidBC = NoSlip | VelocityInlet | PressureTraction
+
+
+@dataclass(frozen=True)
+class Clamped:
+    """Solid displacement zero (the leaflet tips and annulus, the flag's root)."""
+
+    boundaries: tuple[str, ...]
+    kind: Literal["clamped"] = "clamped"
+
+
+@dataclass(frozen=True)
+class PrescribedDisplacement:
+    boundaries: tuple[str, ...]
+    value: VectorValue
+    kind: Literal["displacement"] = "displacement"
+    time_function: TimeFunction = ConstantInTime()
+
+    def __post_init__(self):
+        for i, v in enumerate(self.value):
+            parse_expression(v, f"value[{i}]")
+
+
+@dataclass(frozen=True)
+class SurfaceTraction:
+    """A dead-load traction [Pa] on the reference boundary."""
+
+    boundaries: tuple[str, ...]
+    value: VectorValue
+    kind: Literal["traction"] = "traction"
+    time_function: TimeFunction = ConstantInTime()
+
+    def __post_init__(self):
+        for i, v in enumerate(self.value):
+            parse_expression(v, f"value[{i}]")
+
+
+SolidBC = Clamped | PrescribedDisplacement | SurfaceTraction
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Physics
+# ----------------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class FluidConfig:
+    """Incompressible Newtonian fluid, Taylor-Hood P2-P1."""
+
+    density: float = field(metadata=rng(gt=0, unit="kg/m^3"))
+    viscosity: float = field(metadata=rng(gt=0, unit="Pa s", doc="dynamic viscosity mu = rho * nu"))
+    boundary_conditions: tuple[FluidBC, ...] = ()
+    domain: str = "fluid"
+    velocity_degree: int = field(default=2, metadata=rng(ge=2, le=3, doc="pressure is one degree lower"))
+
+
+@dataclass(frozen=True)
+class SaintVenantKirchhoffMaterial:
+    """Large-deformation linear elasticity: S = lambda tr(E) I + 2 mu E, plane strain."""
+
+    domain: str
+    density: float = field(metadata=rng(gt=0, unit="kg/m^3"))
+    youngs_modulus: float = field(metadata=rng(gt=0, unit="Pa"))
+    poisson_ratio: float = field(metadata=rng(gt=-1.0, lt=0.5, doc="a compressible solid needs -1 < nu < 0.5"))
+    kind: Literal["saint_venant_kirchhoff"] = "saint_venant_kirchhoff"
+
+    @property
+    def shear_modulus(self) -> float:
+        return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
+
+    @property
+    def lame_lambda(self) -> float:  # plane strain
+        nu = self.poisson_ratio
+        return self.youngs_modulus * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
+
+
+SolidMaterial = SaintVenantKirchhoffMaterial
+
+
+@dataclass(frozen=True)
+class SolidConfig:
+    """Elastic solids (one material per cell-tagged domain), displacement P2."""
+
+    materials: tuple[SolidMaterial, ...]
+    boundary_conditions: tuple[SolidBC, ...] = ()
+    gravity: tuple[float, float] = field(default=(0.0, 0.0), metadata=rng(unit="m/s^2"))
+    displacement_degree: int = field(default=2, metadata=rng(ge=1, le=3))
+
+    def __post_init__(self):
+        if not self.materials:
+            raise ConfigError("materials", "at least one material (with its domain) is required")
+        domains = [m.domain for m in self.materials]
+        if len(set(domains)) != len(domains):
+            raise ConfigError("materials", f"each domain may have one material; got {domains}")
+
+
+@dataclass(frozen=True)
+class NotYetSupported:
+    """Physics the schema knows but this version cannot run: declaring it is an error, not silence."""
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Mesh, time, solver, output
+# ----------------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class MeshConfig:
+    builder: Literal[meshes.BUILDERS]  # type: ignore[valid-type]
+    refinement: int = field(default=0, metadata=rng(ge=0, le=6, doc="element sizes / 2**refinement"))
+    parameters: Any = None
+    # mesh.parameters is validated against the chosen builder's Parameters dataclass
+    __dynamic_types__ = {"parameters": lambda sibling: meshes.builder(sibling["builder"]).Parameters}
+
+    def __post_init__(self):
+        if self.parameters is None:
+            object.__setattr__(self, "parameters", meshes.builder(self.builder).Parameters())
+
+
+@dataclass(frozen=True)
+class TimeConfig:
+    """``steady``: one nonlinear solve at time ``end`` (loads raised in ``load_steps`` increments);
+    ``transient``: BDF steps of size ``dt`` from 0 to ``end``."""
+
+    mode: Literal["steady", "transient"] = "steady"
+    end: float = field(default=0.0, metadata=rng(ge=0, unit="s"))
+    dt: float | None = field(default=None, metadata=rng(gt=0, unit="s"))
+    scheme: Literal["bdf1", "bdf2"] = "bdf2"
+    load_steps: int = field(default=1, metadata=rng(ge=1, le=1000))
+    max_retries: int = field(default=4, metadata=rng(ge=0, le=20,
+                                                     doc="halvings of dt (transient) / doublings of load_steps (steady)"))
+
+    def __post_init__(self):
+        if self.mode == "transient":
+            if self.dt is None:
+                raise ConfigError("dt", "a transient scene needs a time step dt > 0 [s]")
+            if self.end <= 0:
+                raise ConfigError("end", "a transient scene needs end > 0 [s]")
+            if self.dt > self.end:
+                raise ConfigError("dt", f"{self.dt} is larger than end = {self.end}")
+
+
+@dataclass(frozen=True)
+class FluidForce:
+    """Force of the fluid on the body bounded by ``boundaries`` (drag = x, lift = y component).
+
+    Reported twice: ``name`` is the variationally consistent force (the fluid momentum residual tested with
+    the unit vector on the body's velocity dofs), ``name_surface`` the boundary integral of sigma.n."""
+
+    name: str
+    component: Literal["x", "y"]
+    boundaries: tuple[str, ...]
+    kind: Literal["fluid_force"] = "fluid_force"
+
+
+@dataclass(frozen=True)
+class PointValue:
+    """A field component at a point of the reference configuration (e.g. the displacement of point A)."""
+
+    name: str
+    field: Literal["velocity", "pressure", "displacement"]
+    point: tuple[float, float]
+    component: Literal["x", "y", "scalar"] = "x"
+    kind: Literal["point_value"] = "point_value"
+
+
+Quantity = FluidForce | PointValue
+OUTPUT_FIELDS = {"velocity": "fluid", "pressure": "fluid", "displacement": "solid"}
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    directory: str = ""
+    fields: tuple[Literal[tuple(OUTPUT_FIELDS)], ...] = ()  # type: ignore[valid-type]
+    every: int = field(default=1, metadata=rng(ge=1, doc="write fields every n-th step"))
+    quantities: tuple[Quantity, ...] = ()
+
+    def __post_init__(self):
+        names = [q.name for q in self.quantities]
+        if len(set(names)) != len(names):
+            raise ConfigError("quantities", f"names must be unique; got {names}")
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str
+    mesh: MeshConfig
+    description: str = ""
+    fluid: FluidConfig | None = None
+    solid: SolidConfig | None = None
+    ale: NotYetSupported | None = None
+    coupling: NotYetSupported | None = None
+    contact: NotYetSupported | None = None
+    time: TimeConfig = TimeConfig()
+    petsc: dict[str, float | int | str | bool | None] = field(default_factory=dict)
+    output: OutputConfig = OutputConfig()
+
+    @property
+    def physics(self) -> tuple[str, ...]:
+        return tuple(p for p in ("fluid", "solid") if getattr(self, p) is not None)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Loading and the checks that need the whole scene
+# ----------------------------------------------------------------------------------------------------------
+def load_scene(path: str | Path, overrides: tuple[str, ...] = ()) -> Scene:
+    """The validated scene in ``path`` with ``key.path=value`` overrides applied (values are YAML)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError("", f"scene file {str(path)!r} does not exist")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        raise ConfigError("", f"{path} is not valid YAML: {err}") from None
+    if not isinstance(data, dict):
+        raise ConfigError("", f"{path} must hold a mapping of scene keys")
+    for item in overrides:
+        key, sep, raw = item.partition("=")
+        if not sep or not key:
+            raise ConfigError("--set", f"{item!r} is not of the form section.key=value")
+        set_by_path(data, key.strip(), yaml.safe_load(raw))
+    return scene_from_data(data)
+
+
+def scene_from_data(data: dict) -> Scene:
+    for name in ("ale", "coupling", "contact"):
+        if data.get(name) is not None:
+            raise ConfigError(name, "is not yet supported by this version (supported physics: fluid, solid)")
+    scene = from_mapping(Scene, data)
+    check_scene(scene)
+    return scene
+
+
+def _check_name(name: str, table: dict[str, int], path: str, what: str) -> None:
+    if name not in table:
+        hint = difflib.get_close_matches(name, list(table), n=1)
+        raise ConfigError(path, f"the mesh has no {what} {name!r}" + (f" (did you mean {hint[0]!r}?)" if hint else "")
+                          + f"; {what}s of this mesh builder: {', '.join(table)}")
+
+
+def _check_names(names: tuple[str, ...], table: dict[str, int], path: str, what: str) -> None:
+    if not names:
+        raise ConfigError(path, f"at least one {what} is required; {what}s: {', '.join(table)}")
+    for i, name in enumerate(names):
+        _check_name(name, table, f"{path}[{i}]", what)
+
+
+def check_scene(scene: Scene) -> None:
+    """Cross-section checks: names against the mesh builder's tags, outputs against present physics."""
+    if not scene.physics:
+        raise ConfigError("", "the scene has no physics: give a 'fluid' and/or a 'solid' section")
+    builder = meshes.builder(scene.mesh.builder)
+    cells, facets = builder.CELL_TAGS, builder.FACET_TAGS
+    if scene.fluid is not None:
+        _check_name(scene.fluid.domain, cells, "fluid.domain", "cell tag")
+        for i, bc in enumerate(scene.fluid.boundary_conditions):
+            _check_names(bc.boundaries, facets, f"fluid.boundary_conditions[{i}].boundaries", "facet tag")
+    if scene.solid is not None:
+        for i, m in enumerate(scene.solid.materials):
+            _check_name(m.domain, cells, f"solid.materials[{i}].domain", "cell tag")
+        for i, bc in enumerate(scene.solid.boundary_conditions):
+            _check_names(bc.boundaries, facets, f"solid.boundary_conditions[{i}].boundaries", "facet tag")
+    if scene.fluid is not None and scene.solid is not None:
+        raise ConfigError("solid", "fluid and solid together need the FSI coupling, which is not yet supported; "
+                          "give either a 'fluid' or a 'solid' section")
+    for i, name in enumerate(scene.output.fields):
+        if OUTPUT_FIELDS[name] not in scene.physics:
+            raise ConfigError(f"output.fields[{i}]", f"{name!r} needs the {OUTPUT_FIELDS[name]} physics, "
+                              f"which this scene does not have; fields available: "
+                              f"{', '.join(k for k, v in OUTPUT_FIELDS.items() if v in scene.physics)}")
+    for i, q in enumerate(scene.output.quantities):
+        path = f"output.quantities[{i}]"
+        if isinstance(q, FluidForce):
+            if scene.fluid is None:
+                raise ConfigError(path, "fluid_force needs the fluid physics")
+            _check_names(q.boundaries, facets, f"{path}.boundaries", "facet tag")
+        elif isinstance(q, PointValue):
+            if OUTPUT_FIELDS[q.field] not in scene.physics:
+                raise ConfigError(f"{path}.field", f"{q.field!r} needs the {OUTPUT_FIELDS[q.field]} physics")
+            if (q.field == "pressure") != (q.component == "scalar"):
+                raise ConfigError(f"{path}.component", "pressure has component 'scalar'; vectors have 'x' or 'y'")
+
+
+def as_plain_data(scene: Scene) -> dict:
+    """The scene as plain data (for the run's record of what was solved)."""
+    def plain(obj):
+        if dataclasses.is_dataclass(obj):
+            return {f.name: plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+        if isinstance(obj, (tuple, list)):
+            return [plain(v) for v in obj]
+        if isinstance(obj, dict):
+            return {k: plain(v) for k, v in obj.items()}
+        return obj
+    return plain(scene)

@@ -1,0 +1,27 @@
+"""``mitral-fsi mesh``: the scene's mesh with its cell and facet tags, for ParaView."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from dolfinx import io
+
+from .config import Scene
+from .domain import build_parent_mesh
+
+
+def write_tagged_mesh(scene: Scene, comm, output_dir: str | None = None) -> Path:
+    directory = Path(output_dir or scene.output.directory or f"results/{scene.name}")
+    if comm.rank == 0:
+        directory.mkdir(parents=True, exist_ok=True)
+    comm.Barrier()
+    parent = build_parent_mesh(scene.mesh, comm)
+    path = directory / "mesh.xdmf"
+    parent.mesh.name = "mesh"
+    parent.cell_tags.name = "cell_tags"
+    parent.facet_tags.name = "facet_tags"
+    with io.XDMFFile(comm, str(path), "w") as xdmf:
+        xdmf.write_mesh(parent.mesh)
+        parent.mesh.topology.create_connectivity(1, 2)
+        xdmf.write_meshtags(parent.cell_tags, parent.mesh.geometry)
+        xdmf.write_meshtags(parent.facet_tags, parent.mesh.geometry)
+    return path

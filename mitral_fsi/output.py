@@ -1,0 +1,64 @@
+"""Results as they are computed: XDMF time series for ParaView and a CSV of the quantities of interest.
+
+Both are written after every accepted step (the CSV flushed and synced, the XDMF's HDF5 data and XML index
+rewritten by DOLFINx on each write), so a crash loses at most the step in progress.
+XDMF holds fields at the mesh's degree: P2 fields are interpolated to P1 (the mesh is linear), which is
+what ParaView's XDMF reader expects.
+"""
+from __future__ import annotations
+
+import csv
+import os
+from pathlib import Path
+
+import basix.ufl
+from dolfinx import fem, io
+
+
+class FieldWriter:
+    """One XDMF file per sub-domain (``fluid.xdmf``, ``solid.xdmf``) with the requested fields."""
+
+    def __init__(self, directory: Path, domain_name: str, functions: list[fem.Function]):
+        self.functions = functions
+        msh = functions[0].function_space.mesh
+        self.path = directory / f"{domain_name}.xdmf"
+        self.file = io.XDMFFile(msh.comm, str(self.path), "w")
+        self.file.write_mesh(msh)
+        self._linear = []
+        for f in functions:
+            shape = f.function_space.value_shape
+            element = basix.ufl.element("Lagrange", msh.basix_cell(), 1, shape=shape if shape else None)
+            self._linear.append(fem.Function(fem.functionspace(msh, element), name=f.name))
+
+    def write(self, t: float) -> None:
+        for source, target in zip(self.functions, self._linear):
+            target.interpolate(source)
+            self.file.write_function(target, t)
+
+    def close(self) -> None:
+        self.file.close()
+
+
+class QuantityTable:
+    """The per-step CSV (rank 0 writes; the others hold nothing)."""
+
+    def __init__(self, path: Path, columns: list[str], comm):
+        self.comm = comm
+        self.columns = columns
+        self._file = None
+        if comm.rank == 0:
+            self._file = open(path, "w", newline="")
+            self._writer = csv.DictWriter(self._file, fieldnames=columns)
+            self._writer.writeheader()
+            self._file.flush()
+
+    def append(self, row: dict) -> None:
+        if self._file is None:
+            return
+        self._writer.writerow({k: (f"{v:.16e}" if isinstance(v, float) else v) for k, v in row.items()})
+        self._file.flush()
+        os.fsync(self._file.fileno())
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()

@@ -1,0 +1,1 @@
+"""One module per physics: its function spaces, unknowns, residual blocks, boundary conditions, outputs."""

@@ -1,0 +1,97 @@
+"""Incompressible Newtonian fluid on its sub-mesh: Taylor-Hood velocity/pressure, boundary conditions by tag."""
+from __future__ import annotations
+
+import numpy as np
+import basix.ufl
+import ufl
+from petsc4py import PETSc
+from dolfinx import fem
+
+from mitral_fsi.forms.fluid import cauchy_stress, continuity_residual, momentum_residual, pressure_traction
+from ..boundary_data import ScaledProfile
+from ..config import ConstantInTime, NoSlip, PressureTraction, Scene, VelocityInlet
+from ..domain import SubDomain
+from ..time_integration import BDF
+
+
+class FluidPhysics:
+    name = "fluid"
+
+    def __init__(self, scene: Scene, domain: SubDomain, integrator: BDF | None):
+        config = scene.fluid
+        self.domain = domain
+        msh = domain.mesh
+        cell = msh.basix_cell()
+        self.V = fem.functionspace(msh, basix.ufl.element("Lagrange", cell, config.velocity_degree, shape=(2,)))
+        self.Q = fem.functionspace(msh, basix.ufl.element("Lagrange", cell, config.velocity_degree - 1))
+        self.velocity = fem.Function(self.V, name="velocity")
+        self.pressure = fem.Function(self.Q, name="pressure")
+        self.unknowns = [self.velocity, self.pressure]
+        u, p = self.velocity, self.pressure
+        v, q = ufl.TestFunction(self.V), ufl.TestFunction(self.Q)
+        self.rho = fem.Constant(msh, PETSc.ScalarType(config.density))
+        self.mu = fem.Constant(msh, PETSc.ScalarType(config.viscosity))
+        self.dx = ufl.Measure("dx", domain=msh)
+        self.ds = ufl.Measure("ds", domain=msh, subdomain_data=domain.facet_tags)
+        self.normal = ufl.FacetNormal(msh)
+
+        self.integrator = integrator
+        self.history = [fem.Function(self.V) for _ in range(2)] if integrator else []
+        rate = integrator.rate(u, self.history) if integrator else None
+        self.momentum = momentum_residual(u, p, v, self.rho, self.mu, self.dx, velocity_rate=rate)
+        momentum = self.momentum
+        self.loads: list[ScaledProfile] = []
+        self.bcs: list[fem.DirichletBC] = []
+        self.dirichlet_facets = []
+        scalar_space = fem.functionspace(msh, ("Lagrange", config.velocity_degree))
+        for i, bc in enumerate(config.boundary_conditions):
+            facets = domain.facets(bc.boundaries)
+            if isinstance(bc, (NoSlip, VelocityInlet)):
+                value, time_function = ((0.0, 0.0), ConstantInTime()) if isinstance(bc, NoSlip) \
+                    else (bc.value, bc.time_function)
+                data = ScaledProfile(self.V, value, time_function, name=f"fluid.boundary_conditions[{i}]")
+                dofs = fem.locate_dofs_topological(self.V, msh.topology.dim - 1, facets)
+                self.bcs.append(fem.dirichletbc(data.function, dofs))
+                self.dirichlet_facets.append(facets)
+            elif isinstance(bc, PressureTraction):
+                data = ScaledProfile(scalar_space, bc.value, bc.time_function, name=f"fluid.boundary_conditions[{i}]")
+                ids = tuple(domain.facet_ids[b] for b in bc.boundaries)
+                momentum = momentum - pressure_traction(data.function, v, self.normal, self.ds(ids))
+            self.loads.append(data)
+        self.residuals = [momentum, continuity_residual(u, q, self.dx)]
+
+    # -- time stepping -----------------------------------------------------------------------------------
+    def update_loads(self, t: float, load_factor: float) -> None:
+        for load in self.loads:
+            load.update(t, load_factor)
+
+    def state(self) -> list[np.ndarray]:
+        return [f.x.array.copy() for f in self.unknowns + self.history]
+
+    def restore(self, arrays: list[np.ndarray]) -> None:
+        for f, a in zip(self.unknowns + self.history, arrays):
+            f.x.array[:] = a
+
+    def accept_step(self) -> None:
+        if self.history:
+            self.history[1].x.array[:] = self.history[0].x.array
+            self.history[0].x.array[:] = self.velocity.x.array
+
+    def start_from_current_state(self) -> None:
+        """Initial history = the current fields (the fluid starts at rest or from the given state)."""
+        for h in self.history:
+            h.x.array[:] = self.velocity.x.array
+
+    # -- outputs -----------------------------------------------------------------------------------------
+    def stress(self):
+        return cauchy_stress(self.velocity, self.pressure, self.mu)
+
+    def dofs(self) -> dict[str, int]:
+        return {"velocity": _global_dofs(self.V), "pressure": _global_dofs(self.Q)}
+
+    def field(self, name: str) -> fem.Function:
+        return {"velocity": self.velocity, "pressure": self.pressure}[name]
+
+
+def _global_dofs(space: fem.FunctionSpace) -> int:
+    return space.dofmap.index_map.size_global * space.dofmap.index_map_bs

@@ -1,0 +1,88 @@
+"""Quantities of interest, evaluated after every accepted step and written to the CSV.
+
+Every evaluator gives the same number on any rank count: scalars are summed over ranks, point values are
+taken from the lowest rank that owns a cell containing the point.
+"""
+from __future__ import annotations
+
+from mpi4py import MPI
+
+import numpy as np
+import ufl
+from dolfinx import fem, geometry
+
+from .config import FluidForce, PointValue, Scene
+from .schema import ConfigError
+
+_COMPONENT = {"x": 0, "y": 1, "scalar": 0}
+
+
+class FluidForceEvaluator:
+    """Force of the fluid on a body, two ways.
+
+    consistent: F_i = -R_momentum(u, p; psi_i), psi_i = e_i at the velocity dofs on the body and zero at all
+        other dofs. Where the discrete equations hold, this is the exact discrete reaction of the no-slip
+        constraint: the force the discrete fluid puts on the body (super-convergent, the one to test).
+    surface: F_i = -int sigma(u, p) n . e_i ds over the body (n the fluid's outward normal): biased on
+        moderate meshes by the P1 gradients on the boundary; reported for comparison.
+    """
+
+    def __init__(self, quantity: FluidForce, fluid):
+        comm = fluid.domain.mesh.comm
+        self.comm = comm
+        self.names = (quantity.name, f"{quantity.name}_surface")
+        i = _COMPONENT[quantity.component]
+        facets = fluid.domain.facets(quantity.boundaries)
+        body_dofs = fem.locate_dofs_topological(fluid.V, 1, facets)
+        other = [f for f in fluid.dirichlet_facets if not np.isin(f, facets).all()]
+        psi = fem.Function(fluid.V)
+        values = psi.x.array.reshape(-1, 2)
+        values[body_dofs, i] = 1.0
+        for f in other:  # a body touching another Dirichlet boundary: the test function vanishes there
+            values[fem.locate_dofs_topological(fluid.V, 1, np.setdiff1d(f, facets)), :] = 0.0
+        psi.x.scatter_forward()
+        test = ufl.TestFunction(fluid.V)
+        self._consistent = fem.form(-ufl.replace(fluid.momentum, {test: psi}))
+        ids = tuple(fluid.domain.facet_ids[b] for b in quantity.boundaries)
+        e_i = ufl.unit_vector(i, 2)
+        self._surface = fem.form(-ufl.inner(fluid.stress() * fluid.normal, e_i) * fluid.ds(ids))
+
+    def __call__(self) -> dict[str, float]:
+        values = [self.comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM) for f in (self._consistent, self._surface)]
+        return dict(zip(self.names, values))
+
+
+class PointValueEvaluator:
+    def __init__(self, quantity: PointValue, function: fem.Function, path: str):
+        self.names = (quantity.name,)
+        self.function = function
+        msh = function.function_space.mesh
+        self.comm = msh.comm
+        self.component = _COMPONENT[quantity.component]
+        point = np.array([[quantity.point[0], quantity.point[1], 0.0]])
+        tree = geometry.bb_tree(msh, msh.topology.dim)
+        candidates = geometry.compute_collisions_points(tree, point)
+        cells = geometry.compute_colliding_cells(msh, candidates, point).links(0)
+        owned = cells[cells < msh.topology.index_map(msh.topology.dim).size_local]
+        rank = self.comm.rank if len(owned) else self.comm.size
+        self.owner = self.comm.allreduce(rank, op=MPI.MIN)
+        if self.owner == self.comm.size:
+            raise ConfigError(f"{path}.point", f"{list(quantity.point)} is outside the {quantity.field} domain")
+        self.point, self.cell = point, (owned[:1] if len(owned) else None)
+
+    def __call__(self) -> dict[str, float]:
+        value = None
+        if self.comm.rank == self.owner:
+            value = float(self.function.eval(self.point, self.cell)[self.component])
+        return {self.names[0]: self.comm.bcast(value, root=self.owner)}
+
+
+def build_evaluators(scene: Scene, physics_by_name: dict) -> list:
+    evaluators = []
+    for i, q in enumerate(scene.output.quantities):
+        if isinstance(q, FluidForce):
+            evaluators.append(FluidForceEvaluator(q, physics_by_name["fluid"]))
+        elif isinstance(q, PointValue):
+            owner = physics_by_name["fluid" if q.field in ("velocity", "pressure") else "solid"]
+            evaluators.append(PointValueEvaluator(q, owner.field(q.field), f"output.quantities[{i}]"))
+    return evaluators

@@ -1,0 +1,239 @@
+"""A scene turned into spaces, one monolithic solver, a time loop and outputs.
+
+Only the physics a scene declares are built: a fluid-only scene has velocity and pressure on the fluid
+sub-mesh and nothing else; a solid-only scene has the displacement on the solid sub-mesh.
+"""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from mpi4py import MPI
+
+import numpy as np
+
+from .config import Scene, as_plain_data
+from .domain import build_parent_mesh, extract_subdomain
+from .output import FieldWriter, QuantityTable
+from .physics.fluid import FluidPhysics
+from .physics.solid import SolidPhysics
+from .quantities import build_evaluators
+from .solver import NonlinearSolver, SolveReport
+from .time_integration import BDF
+
+
+class SimulationError(RuntimeError):
+    """A run that cannot go on (a step that does not converge after every retry); the message says why."""
+
+
+@dataclass
+class StepRecord:
+    step: int
+    time: float
+    dt: float
+    newton_iterations: int
+    residual: float
+    wall_time: float
+    quantities: dict[str, float]
+
+    def row(self) -> dict:
+        return {"step": self.step, "time": self.time, "dt": self.dt, "newton_iterations": self.newton_iterations,
+                "residual": self.residual, "wall_time": self.wall_time, **self.quantities}
+
+
+class Log:
+    """Rank 0 prints; a progress bar only when stdout is a terminal."""
+
+    def __init__(self, comm: MPI.Comm, quiet: bool = False):
+        self.active = comm.rank == 0 and not quiet
+        self.tty = self.active and sys.stdout.isatty()
+
+    def __call__(self, message: str) -> None:
+        if self.active:
+            print(("\r\033[K" if self.tty else "") + message, flush=True)
+
+    def progress(self, fraction: float) -> None:
+        if self.tty:
+            bar = int(30 * fraction)
+            sys.stdout.write(f"\r[{'#' * bar}{'.' * (30 - bar)}] {100 * fraction:5.1f}%")
+            sys.stdout.flush()
+
+
+class Simulation:
+    def __init__(self, scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD, output_dir: str | Path | None = None,
+                 quiet: bool = False):
+        self.scene = scene
+        self.comm = comm
+        self.log = Log(comm, quiet)
+        self.output_dir = Path(output_dir or scene.output.directory or f"results/{scene.name}")
+        if comm.rank == 0:
+            self.output_dir.mkdir(parents=True, exist_ok=True)
+        comm.Barrier()
+
+        start = time.perf_counter()
+        self.parent = build_parent_mesh(scene.mesh, comm)
+        transient = scene.time.mode == "transient"
+        self.physics = []
+        if scene.fluid is not None:
+            domain = extract_subdomain(self.parent, (scene.fluid.domain,))
+            self.physics.append(FluidPhysics(scene, domain, self._integrator(domain.mesh) if transient else None))
+        if scene.solid is not None:
+            domain = extract_subdomain(self.parent, tuple(m.domain for m in scene.solid.materials))
+            self.physics.append(SolidPhysics(scene, domain, self._integrator(domain.mesh) if transient else None))
+        self.by_name = {p.name: p for p in self.physics}
+        self.integrators = [p.integrator for p in self.physics if p.integrator is not None]
+
+        residuals = [r for p in self.physics for r in p.residuals]
+        unknowns = [u for p in self.physics for u in p.unknowns]
+        bcs = [bc for p in self.physics for bc in p.bcs]
+        self.solver = NonlinearSolver(residuals, unknowns, bcs, scene.petsc)
+        self.evaluators = build_evaluators(scene, self.by_name)
+        self.setup_time = time.perf_counter() - start
+        self.records: list[StepRecord] = []
+
+    def _integrator(self, msh) -> BDF:
+        t = self.scene.time
+        return BDF(msh, {"bdf1": 1, "bdf2": 2}[t.scheme], t.dt)
+
+    # ---------------------------------------------------------------------------------------------------
+    def summary(self) -> str:
+        lines = [f"scene {self.scene.name}: {self.scene.description}".rstrip(": "),
+                 f"  ranks {self.comm.size}, mesh {self.scene.mesh.builder} refinement {self.scene.mesh.refinement}: "
+                 f"{self.parent.mesh.topology.index_map(2).size_global} cells",
+                 f"  physics: {', '.join(p.name for p in self.physics)}; time: {self.scene.time.mode}"]
+        total = 0
+        for p in self.physics:
+            for field, n in p.dofs().items():
+                lines.append(f"  field {field:<13s} {n:>9d} dofs  ({p.name})")
+                total += n
+        lines.append(f"  total {total} dofs; setup {self.setup_time:.1f} s")
+        lines.append("  PETSc: " + " ".join(f"-{k}" + ("" if v is None else f" {v}") for k, v in self.solver.options.items()))
+        return "\n".join(lines)
+
+    def total_dofs(self) -> int:
+        return sum(n for p in self.physics for n in p.dofs().values())
+
+    def _state(self):
+        return [p.state() for p in self.physics]
+
+    def _restore(self, state) -> None:
+        for p, s in zip(self.physics, state):
+            p.restore(s)
+
+    def _update_loads(self, t: float, load_factor: float) -> None:
+        for p in self.physics:
+            p.update_loads(t, load_factor)
+
+    def _quantities(self) -> dict[str, float]:
+        values: dict[str, float] = {}
+        for evaluator in self.evaluators:
+            values.update(evaluator())
+        return values
+
+    def _check_finite(self, t: float) -> None:
+        for p in self.physics:
+            for u in p.unknowns:
+                bad = self.comm.allreduce(int(not np.all(np.isfinite(u.x.array))), op=MPI.SUM)
+                if bad:
+                    raise SimulationError(f"t = {t:.6g} s: field {u.name!r} is not finite after a converged solve")
+
+    # ---------------------------------------------------------------------------------------------------
+    def run(self) -> list[StepRecord]:
+        self.log(self.summary())
+        out = self.scene.output
+        if self.comm.rank == 0:
+            (self.output_dir / "scene.json").write_text(json.dumps(as_plain_data(self.scene), indent=1))
+        writers = []
+        for p in self.physics:
+            functions = [p.field(f) for f in out.fields if f in p.dofs()]
+            if functions:
+                writers.append(FieldWriter(self.output_dir, p.name, functions))
+        columns = ["step", "time", "dt", "newton_iterations", "residual", "wall_time"]
+        columns += [n for e in self.evaluators for n in e.names]
+        table = QuantityTable(self.output_dir / "quantities.csv", columns, self.comm)
+        try:
+            if self.scene.time.mode == "steady":
+                self._run_steady(writers, table)
+            else:
+                self._run_transient(writers, table)
+        finally:
+            for w in writers:
+                w.close()
+            table.close()
+        return self.records
+
+    def _record(self, step, t, dt, report: SolveReport, iterations, wall, writers, table) -> None:
+        self._check_finite(t)
+        record = StepRecord(step, t, dt, iterations, report.final_residual, wall, self._quantities())
+        self.records.append(record)
+        table.append(record.row())
+        if step % self.scene.output.every == 0 or t >= self.scene.time.end:
+            for w in writers:
+                w.write(t)
+        qoi = "  ".join(f"{k}={v:.6e}" for k, v in record.quantities.items())
+        self.log(f"step {step:4d}  t={t:.6g}  dt={dt:.3g}  newton={iterations:2d}  |F|={report.final_residual:.2e}"
+                 f"  wall={wall:.2f}s  {qoi}")
+
+    def _run_steady(self, writers, table) -> None:
+        """Loads raised to their value at t = end in ``load_steps`` increments; a failed increment is
+        retried from the last converged one with the remaining increments split in two."""
+        t = self.scene.time.end
+        increments = self.scene.time.load_steps
+        factor, retries, iterations, wall = 0.0, 0, 0, 0.0
+        step = 1.0 / increments
+        while factor < 1.0 - 1e-12:
+            target = min(1.0, factor + step)
+            saved = self._state()
+            self._update_loads(t, target)
+            report = self.solver.solve()
+            iterations += report.iterations
+            wall += report.wall_time
+            if report.converged:
+                factor = target
+                continue
+            self._restore(saved)
+            retries += 1
+            if retries > self.scene.time.max_retries:
+                raise SimulationError(
+                    f"steady solve did not converge at load factor {target:.4g} (t = {t:g} s) after "
+                    f"{retries - 1} retries: SNES reason {report.reason_name} ({report.reason}), "
+                    f"residual norms {['%.2e' % r for r in report.residual_norms]}")
+            step /= 2.0
+            self.log(f"  load factor {target:.4g}: {report.reason_name}; retrying with increment {step:.4g}")
+        self._record(1, t, 0.0, report, iterations, wall, writers, table)
+
+    def _run_transient(self, writers, table) -> None:
+        times = self.scene.time
+        t, step_number = 0.0, 0
+        for p in self.physics:
+            p.start_from_current_state()
+        while t < times.end - 1e-12 * times.end:
+            dt = min(times.dt, times.end - t)
+            saved = self._state()
+            for attempt in range(times.max_retries + 1):
+                for integrator in self.integrators:
+                    integrator.begin_step(dt)
+                self._update_loads(t + dt, 1.0)
+                report = self.solver.solve()
+                if report.converged:
+                    break
+                self._restore(saved)
+                self.log(f"  t={t + dt:.6g}: {report.reason_name} after {report.iterations} Newton iterations; "
+                         f"retrying with dt={dt / 2:.3g}")
+                dt /= 2.0
+            else:
+                raise SimulationError(
+                    f"step to t = {t + 2 * dt:.6g} s did not converge after {times.max_retries} halvings of dt: "
+                    f"SNES reason {report.reason_name} ({report.reason}), residual norms "
+                    f"{['%.2e' % r for r in report.residual_norms]}")
+            for p in self.physics:
+                p.accept_step()
+            for integrator in self.integrators:
+                integrator.accept()
+            t += dt
+            step_number += 1
+            self._record(step_number, t, dt, report, report.iterations, report.wall_time, writers, table)
+            self.log.progress(t / times.end)

@@ -1,0 +1,93 @@
+"""The one nonlinear solver of the application: PETSc SNES (Newton, line search) with MUMPS LU on the
+monolithic blocked system of whatever fields the scene has.
+
+Default PETSc options live here, in one place; a scene's ``petsc:`` block is merged over them.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from petsc4py import PETSc
+import dolfinx.fem.petsc
+
+DEFAULT_PETSC_OPTIONS: dict[str, object] = {
+    "snes_type": "newtonls",
+    # Full Newton steps: measured on CSM1, backtracking ('bt', 'l2', 'cp') crawls after the first step of a
+    # large-rotation solid overshoots, while full steps converge quadratically once the load is split
+    # (a diverged solve is retried with smaller load or time increments by the time loop).
+    "snes_linesearch_type": "basic",
+    # Tolerances tight enough that 1 and 2 ranks agree to ~1e-10: the quantities of interest must not
+    # depend on where Newton happened to stop. The step test (stol) ends the iteration at round-off when
+    # the residual floor (~1e-16 x stiffness) is above rtol x the initial residual.
+    "snes_rtol": 1e-10,
+    "snes_atol": 1e-12,
+    "snes_stol": 1e-12,
+    "snes_max_it": 25,
+    "ksp_type": "preonly",
+    "pc_type": "lu",
+    "pc_factor_mat_solver_type": "mumps",
+    # MUMPS: more workspace than its estimate (saddle-point systems with multipliers need pivoting room).
+    "mat_mumps_icntl_14": 100,
+}
+
+_REASONS = {v: k for k, v in PETSc.SNES.ConvergedReason.__dict__.items() if isinstance(v, int)}
+
+
+def merged_petsc_options(user: dict) -> dict:
+    """The defaults with the scene's options on top (``None`` as a value means a flag without value)."""
+    options = dict(DEFAULT_PETSC_OPTIONS)
+    options.update(user)
+    return options
+
+
+def reason_name(reason: int) -> str:
+    return _REASONS.get(reason, str(reason))
+
+
+@dataclass
+class SolveReport:
+    converged: bool
+    reason: int
+    iterations: int
+    residual_norms: list[float] = field(default_factory=list)
+    wall_time: float = 0.0
+
+    @property
+    def reason_name(self) -> str:
+        return reason_name(self.reason)
+
+    @property
+    def final_residual(self) -> float:
+        return self.residual_norms[-1] if self.residual_norms else float("nan")
+
+
+class NonlinearSolver:
+    """Newton on the blocked residual ``residuals`` in the ``unknowns``, Dirichlet ``bcs``.
+
+    ``jacobian`` may override blocks of the automatic derivative (e.g. explicit zero diagonal blocks of
+    Lagrange multipliers, which need a sparsity pattern for their Dirichlet rows)."""
+
+    def __init__(self, residuals, unknowns, bcs, petsc_options: dict, prefix: str = "mitral_fsi_",
+                 jacobian=None, entity_maps=None):
+        self.options = merged_petsc_options(petsc_options)
+        self.unknowns = list(unknowns)
+        self.problem = dolfinx.fem.petsc.NonlinearProblem(
+            list(residuals), self.unknowns, bcs=list(bcs), J=jacobian, kind="mpi",
+            entity_maps=entity_maps, petsc_options_prefix=prefix, petsc_options=self.options)
+        self.snes = self.problem.solver
+        self._history: list[float] = []
+        self.snes.setMonitor(lambda snes, it, norm: self._history.append(float(norm)))
+
+    def solve(self) -> SolveReport:
+        self._history = []
+        start = time.perf_counter()
+        try:
+            self.problem.solve()
+        except PETSc.Error:  # e.g. a factorisation failure: report it as a divergence, not a crash
+            return SolveReport(False, PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE, self.snes.getIterationNumber(),
+                               list(self._history), time.perf_counter() - start)
+        reason = self.snes.getConvergedReason()
+        finite = all(h == h and abs(h) != float("inf") for h in self._history)
+        return SolveReport(reason > 0 and finite, reason, self.snes.getIterationNumber(), list(self._history),
+                           time.perf_counter() - start)
