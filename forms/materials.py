@@ -19,8 +19,8 @@ class HyperelasticMaterial(Protocol):
 class SaintVenantKirchhoff:
     """S = lambda tr(E) I + 2 mu E: linear elasticity made frame-indifferent for large deformation.
 
-    ``lame_lambda`` is the plane-strain first Lame parameter E nu / ((1 + nu)(1 - 2 nu)); the out-of-plane
-    stress of plane strain is sigma_z = lambda tr(E) (through S_zz, with E_zz = 0)."""
+    ``lame_lambda`` is the plane-strain first Lame parameter E nu / ((1 + nu)(1 - 2 nu)). Plane strain keeps
+    an out-of-plane stress: S_zz = lambda tr(E) (E_zz = 0), and the Cauchy sigma_zz = S_zz / det F (F_zz = 1)."""
 
     lame_lambda: Any
     shear_modulus: Any

@@ -34,11 +34,12 @@ class FluidForceEvaluator:
         i = _COMPONENT[quantity.component]
         facets = fluid.domain.facets(quantity.boundaries)
         body_dofs = fem.locate_dofs_topological(fluid.V, 1, facets)
-        other = [f for f in fluid.dirichlet_facets if not np.isin(f, facets).all()]
         psi = fem.Function(fluid.V)
         values = psi.x.array.reshape(-1, 2)
         values[body_dofs, i] = 1.0
-        for f in other:  # a body touching another Dirichlet boundary: the test function vanishes there
+        # A body touching another Dirichlet boundary: the test function vanishes there. (Called on every
+        # rank for every boundary, also with no local facets: locate_dofs_topological is collective.)
+        for f in fluid.dirichlet_facets:
             values[fem.locate_dofs_topological(fluid.V, 1, np.setdiff1d(f, facets)), :] = 0.0
         psi.x.scatter_forward()
         test = ufl.TestFunction(fluid.V)

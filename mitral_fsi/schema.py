@@ -180,7 +180,7 @@ def _convert_tagged(options: list[type], value: Any, path: str) -> Any:
     if "kind" not in value:
         raise ConfigError(f"{path}.kind", f"missing; allowed: {', '.join(kinds)}")
     kind = value["kind"]
-    if kind not in kinds:
+    if not isinstance(kind, str) or kind not in kinds:
         hint = difflib.get_close_matches(str(kind), list(kinds), n=1)
         raise ConfigError(f"{path}.kind", f"{kind!r} is not allowed; allowed: {', '.join(kinds)}"
                           + (f" (did you mean {hint[0]!r}?)" if hint else ""))

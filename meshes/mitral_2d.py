@@ -1,0 +1,500 @@
+r"""The seed paper's 2D mitral valve in the left ventricle at the start of systole (Espino, Shepherd & Hukins).
+
+The paper (section 2.1, figure 1) gives its geometry only as a figure: a left ventricle simplified as a
+truncated half-ellipse, a short section of aorta, and two mitral leaflets of the same geometry whose tips
+touch. This builder draws that scene from adult anatomy (the numbers and their sources are in
+``Parameters``); it reproduces the physics of the model, not its exact dimensions.
+
+Coordinates follow the paper (section 2.3): x is parallel to the inflow (apex) and outflow (aortic)
+boundaries, y is perpendicular to them and the outflow velocity points along +y. The origin is the centre
+of the ventricle's base; the ventricle hangs below it with its long axis on x = 0 (sketch roughly to
+scale, 1 character ~ 1 mm across; leaflets drawn by their two faces)::
+
+                                             aortic_outlet
+                                    +--------------------+   y = aortic_length
+           atrium (not meshed)      |                    |
+                                    |    aortic tract    |
+  annulus_posterior  annulus_anterior                    |
+  v                           v     |                    |
+  +\\                       //+-----+                    +   y = 0: the base
+  |  \\       atrial_*    //  curtain                    |
+  |    \\__           __//                               |
+  |  fsi_*  \\__   __//  fsi_*                           |
+  |            || ||      <- contact_* : the two faces across the unmeshed void (contact_gap wide)
+  |            || ||                                     |
+  |            ==-==      <- tip_* (clamped) and, between the tips, coaptation_seal
+  |                                                      |
+  |                       fluid                          |   ventricle_wall: the ellipse, the curtain
+   \                                                    /    and the two walls of the aortic tract
+    \                                                  /
+     \________________________________________________/     y = -(lv_long_semi_axis - apex_truncation)
+                         apex_inlet (truncated apex)
+
+The posterior leaflet (PL) hinges on the posterior wall (x = -a, where the ellipse meets the base); the
+anterior leaflet (AL) is its mirror image about the valve's centre line x = -a + annulus_diameter / 2 and
+hinges next to the aortic tract, as the anterior leaflet does in the heart (aorto-mitral continuity). The
+tract is flush with the septal (x = +a) side unless ``aortic_septal_offset`` moves it towards the valve.
+
+The valve is closed, so only the ventricle is fluid; the atrium above the leaflets is not meshed. Each
+leaflet is a solid strip with six boundary pieces:
+
+- ``annulus_*``: the hinge edge, clamped (paper: "annular edges were restricted from moving");
+- ``fsi_*``: the ventricular face, wetted by the fluid (interior facets between fluid and leaflet);
+- ``tip_*``: the free-edge end, clamped to stand for the marginal chordae (paper, discussion); it is
+  wetted as well, but since it does not move it is a no-slip wall for the fluid;
+- ``contact_*``: the atrial face of the coaptation zone, facing the other leaflet's across an unmeshed void
+  of width ``contact_gap``: the leaflets are two bodies in contact, not bonded;
+- ``atrial_*``: the rest of the atrial face, traction free (the unmeshed atrium is at zero gauge pressure).
+
+The void between the contact faces opens upwards into the (unmeshed) atrium and is closed towards the
+ventricle by ``coaptation_seal``, the fluid boundary segment between the two tips' inner corners. Both its
+ends are clamped tip corners, so it never moves: a no-slip wall. This layout puts the ventricular pressure
+on the outer faces of the coaptation zone, which presses the contact faces together, as in the paper
+(its contact pressure peaks at about the ventricular pressure, Table 3). Figure 1b's dotted "neutral"
+boundary has no counterpart here: no boundary of this fluid domain is left without a condition.
+
+Meshing: linear triangles. The leaflets are meshed structurally (transfinite, each leaflet in three
+pieces: straight part, bend, coaptation zone), so they are several elements thick at a small element
+count and the two leaflets get mirror-image meshes; the fluid is meshed unstructured (Frontal-Delaunay)
+on the leaflets' boundary nodes, so the mesh is conforming across the FSI interfaces. At refinement 0 the
+mesh is close to the paper's (Table 2: 1150 elements, 21 contact vertices per leaflet).
+"""
+import math
+from dataclasses import dataclass
+
+import gmsh
+
+CELL_TAGS = {"fluid": 1, "anterior_leaflet": 2, "posterior_leaflet": 3}
+# Facet tags do not reuse the cell tag numbers, so a tag seen in a log or an output file is unambiguous.
+FACET_TAGS = {
+    "apex_inlet": 11,
+    "aortic_outlet": 12,
+    "ventricle_wall": 13,
+    "coaptation_seal": 14,
+    "fsi_anterior": 21,
+    "fsi_posterior": 22,
+    "annulus_anterior": 23,
+    "annulus_posterior": 24,
+    "tip_anterior": 25,
+    "tip_posterior": 26,
+    "contact_anterior": 27,
+    "contact_posterior": 28,
+    "atrial_anterior": 29,
+    "atrial_posterior": 30,
+}
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """Geometry [m] and element sizes [m] at refinement 0. Defaults: adult anatomy, end-diastolic (the
+    start of the paper's systole), in the long-axis plane through the mitral and aortic valves."""
+
+    # Base-to-apex length of the left ventricle, the half-ellipse's semi-axis along y: the end-diastolic
+    # LV long axis of adults is ~8-9 cm (echocardiographic apical views).
+    lv_long_semi_axis: float = 0.085
+    # Half the LV internal diameter at the base, the semi-axis along x: end-diastolic LV internal diameter
+    # ~4.2-5.8 cm in men, 3.8-5.2 cm in women (ASE/EACVI chamber quantification 2015); 5.4 cm leaves room
+    # for the mitral annulus and the aortic tract side by side on the base.
+    lv_short_semi_axis: float = 0.027
+    # How much of the ellipse is cut off at the apex (paper: "half an ellipse, which is truncated"); a
+    # modelling choice, not anatomy: 1 cm gives a pressure inlet about 2.5 cm wide.
+    apex_truncation: float = 0.010
+    # Mitral annulus diameter in this plane (between the leaflets' ventricular hinge corners): the
+    # anteroposterior diameter, ~2.8 cm in adults (~3.5 cm intercommissural; "about 3 cm" overall).
+    mitral_annulus_diameter: float = 0.028
+    # Leaflet length along its mid-surface, annulus to free edge, the same for both leaflets as in the
+    # paper. Real leaflets differ (anterior ~2.2 cm, posterior ~1.4 cm radially); 2 cm lets two equal
+    # leaflets span the annulus and still coapt over coaptation_length.
+    leaflet_length: float = 0.020
+    # Leaflet thickness: ~1 mm (echocardiography ~1-1.3 mm, histology ~0.7-1.2 mm).
+    leaflet_thickness: float = 0.001
+    # Radius of the leaflet's mid-surface where it bends from its annular direction into the coaptation
+    # zone (the leaflet's curvature): a few mm, as the leaflet "curls" into the coaptation line in
+    # long-axis echocardiograms. The angle at which the leaflets leave the annulus follows from the lengths
+    # (23.6 degrees below the base at the defaults; the tips sit 11.3 mm below it).
+    leaflet_bend_radius: float = 0.003
+    # Length over which the closed leaflets face each other (coaptation length): normally ~5-8 mm; 4 mm
+    # keeps the equal-length leaflets within the annulus. This is the contact boundary.
+    coaptation_length: float = 0.004
+    # Width of the unmeshed void between the two contact faces: 5% of the leaflet thickness (50 um), small
+    # against the leaflets' deflection but resolvable by the contact search.
+    contact_gap: float = 5e-5
+    # Width of the aortic outflow tract: LVOT diameter ~2.0-2.2 cm, aortic annulus ~2.3 cm in adults.
+    aortic_width: float = 0.021
+    # Length of the aortic tract above the base, ending in the outflow boundary; the paper's "small section
+    # of aorta" (~ the sinus height, 1.5-2 cm).
+    aortic_length: float = 0.015
+    # Distance from the septal wall (x = +a) to the aortic tract's anterior wall; 0 continues the septum
+    # smoothly into the tract, as the interventricular septum bounds the LV outflow tract.
+    aortic_septal_offset: float = 0.0
+    # Element size far from the valve (ventricle wall, apex, aorta). With the sizes below, refinement 0
+    # has ~1190 triangles, close to the paper's 1150.
+    size_fluid: float = 0.006
+    # Element size along the leaflets' straight parts and bends, and of the fluid next to them.
+    size_leaflet: float = 0.0008
+    # Element size through the leaflet thickness: half the thickness, so leaflets are 2 elements thick.
+    size_thickness: float = 0.0005
+    # Element size along the coaptation zone: 4 mm / 0.2 mm = 20 edges, the paper's 21 contact vertices.
+    size_contact: float = 0.0002
+    # Distance from the leaflets over which the fluid element size grows from size_leaflet to size_fluid.
+    size_growth_distance: float = 0.015
+
+    def __post_init__(self):
+        lengths = (self.lv_long_semi_axis, self.lv_short_semi_axis, self.apex_truncation,
+                   self.mitral_annulus_diameter, self.leaflet_length, self.leaflet_thickness,
+                   self.leaflet_bend_radius, self.coaptation_length, self.contact_gap, self.aortic_width,
+                   self.aortic_length)
+        if min(lengths) <= 0:
+            raise ValueError("all lengths must be positive")
+        if min(self.size_fluid, self.size_leaflet, self.size_thickness, self.size_contact,
+               self.size_growth_distance) <= 0:
+            raise ValueError("element sizes and size_growth_distance must be positive")
+        if self.aortic_septal_offset < 0:
+            raise ValueError("aortic_septal_offset must not be negative")
+        if not self.apex_truncation < self.lv_long_semi_axis:
+            raise ValueError("apex_truncation must be shorter than lv_long_semi_axis")
+        if not self.lv_short_semi_axis < self.lv_long_semi_axis:
+            raise ValueError("lv_long_semi_axis must be the longer semi-axis")
+        if self.curtain_length <= 0:
+            raise ValueError("the mitral annulus and the aortic tract do not fit side by side on the base")
+        if not self.leaflet_bend_radius > self.leaflet_thickness / 2:
+            raise ValueError("leaflet_bend_radius must exceed half the leaflet thickness")
+        if not self.contact_gap < self.leaflet_thickness:
+            raise ValueError("contact_gap must be smaller than the leaflet thickness")
+        # Raises if the leaflets cannot reach the valve's centre line, or leave the ventricle.
+        _posterior_outline(self)
+
+    @property
+    def valve_centre_x(self) -> float:
+        """x of the valve's centre line, the mirror line between the two leaflets."""
+        return -self.lv_short_semi_axis + self.mitral_annulus_diameter / 2
+
+    @property
+    def curtain_length(self) -> float:
+        """Length of the basal wall between the anterior annulus and the aortic tract."""
+        return (2 * self.lv_short_semi_axis - self.mitral_annulus_diameter - self.aortic_width
+                - self.aortic_septal_offset)
+
+    @property
+    def apex_inlet_y(self) -> float:
+        """y of the apex inlet (the truncation line)."""
+        return -(self.lv_long_semi_axis - self.apex_truncation)
+
+
+@dataclass(frozen=True)
+class LeafletOutline:
+    """Corner points (x, y) of one leaflet. The leaflet is a strip of constant thickness around its
+    mid-line: a straight part leaving the annulus at ``annular_angle`` below the base, a circular bend
+    about ``bend_centre`` turning it vertical, and the straight coaptation zone down to the tip. Each
+    station along the mid-line has a ventricular (fluid-side) and an atrial corner."""
+
+    annular_angle: float
+    straight_length: float
+    bend_angle: float
+    hinge_ventricular: tuple[float, float]
+    hinge_atrial: tuple[float, float]
+    bend_start_ventricular: tuple[float, float]
+    bend_start_atrial: tuple[float, float]
+    bend_centre: tuple[float, float]
+    coaptation_ventricular: tuple[float, float]
+    coaptation_atrial: tuple[float, float]
+    tip_ventricular: tuple[float, float]
+    tip_atrial: tuple[float, float]
+
+    def mirrored(self, x_mirror: float) -> "LeafletOutline":
+        """The same leaflet reflected about the vertical line x = x_mirror."""
+        def reflect(point):
+            return (2 * x_mirror - point[0], point[1])
+        corners = {name: reflect(getattr(self, name)) for name in _CORNER_NAMES}
+        return LeafletOutline(self.annular_angle, self.straight_length, self.bend_angle, **corners)
+
+
+_CORNER_NAMES = ("hinge_ventricular", "hinge_atrial", "bend_start_ventricular", "bend_start_atrial",
+                 "bend_centre", "coaptation_ventricular", "coaptation_atrial", "tip_ventricular", "tip_atrial")
+
+
+def _posterior_outline(params: Parameters) -> LeafletOutline:
+    """The posterior leaflet, hinged at (-a, 0), its contact face on x = valve_centre_x - contact_gap / 2.
+
+    Along the mid-line the leaflet runs straight for s1 at angle theta below the base, bends through
+    pi/2 - theta with radius R and runs straight down for the coaptation length. theta is the root of
+    "the coaptation zone's mid-line lands on x_c", with s1 = L - L_c - R (pi/2 - theta) from the length.
+    """
+    a, t = params.lv_short_semi_axis, params.leaflet_thickness
+    radius, coaptation = params.leaflet_bend_radius, params.coaptation_length
+    body_length = params.leaflet_length - coaptation  # straight part + bend
+    hinge_ventricular = (-a, 0.0)
+    coaptation_mid_x = params.valve_centre_x - params.contact_gap / 2 - t / 2
+
+    def straight_length(theta):
+        return body_length - radius * (math.pi / 2 - theta)
+
+    def overshoot(theta):
+        # The hinge's mid-point sits t/2 off the ventricular corner, normal to the leaflet.
+        hinge_mid_x = hinge_ventricular[0] + t / 2 * math.sin(theta)
+        reach = straight_length(theta) * math.cos(theta) + radius * (1 - math.sin(theta))
+        return hinge_mid_x + reach - coaptation_mid_x
+
+    # The straight part must have positive length. From there the overshoot rises while s1 tan(theta) < t/2
+    # (by O(t) at most: the hinge corner swings out) and then falls to t/2 - x_c + hinge_x < 0 at pi/2, so
+    # a positive overshoot at the lower end leaves exactly one root for the bisection.
+    theta_low, theta_high = max(0.0, math.pi / 2 - body_length / radius), math.pi / 2
+    if overshoot(theta_low) <= 0:
+        raise ValueError("the leaflets are too short to reach the valve's centre line with this bend radius "
+                         "and coaptation length")
+    for _ in range(100):
+        theta_mid = (theta_low + theta_high) / 2
+        if overshoot(theta_mid) > 0:
+            theta_low = theta_mid
+        else:
+            theta_high = theta_mid
+    theta = (theta_low + theta_high) / 2
+
+    direction = (math.cos(theta), -math.sin(theta))
+    to_ventricle = (-math.sin(theta), -math.cos(theta))  # unit normal from the mid-line to the fluid side
+
+    def offset(point, vector, distance):
+        return (point[0] + distance * vector[0], point[1] + distance * vector[1])
+
+    hinge_mid = offset(hinge_ventricular, to_ventricle, -t / 2)
+    s1 = straight_length(theta)
+    bend_start_mid = offset(hinge_mid, direction, s1)
+    bend_centre = offset(bend_start_mid, to_ventricle, radius)
+    coaptation_top_y = bend_centre[1]
+    tip_y = coaptation_top_y - coaptation
+    outline = LeafletOutline(
+        annular_angle=theta,
+        straight_length=s1,
+        bend_angle=math.pi / 2 - theta,
+        hinge_ventricular=hinge_ventricular,
+        hinge_atrial=offset(hinge_ventricular, to_ventricle, -t),
+        bend_start_ventricular=offset(bend_start_mid, to_ventricle, t / 2),
+        bend_start_atrial=offset(bend_start_mid, to_ventricle, -t / 2),
+        bend_centre=bend_centre,
+        coaptation_ventricular=(coaptation_mid_x - t / 2, coaptation_top_y),
+        coaptation_atrial=(coaptation_mid_x + t / 2, coaptation_top_y),
+        tip_ventricular=(coaptation_mid_x - t / 2, tip_y),
+        tip_atrial=(coaptation_mid_x + t / 2, tip_y),
+    )
+    b = params.lv_long_semi_axis
+    # The hinge is on the wall and the ventricle is convex: the leaflet is inside if its other ventricular
+    # corners are. Its tips must stay in the upper half of the ventricle, well away from the apex inlet.
+    corners = (outline.bend_start_ventricular, outline.coaptation_ventricular, outline.tip_ventricular)
+    if any((x / a) ** 2 + (y / b) ** 2 >= 1 for x, y in corners) or not tip_y > params.apex_inlet_y / 2:
+        raise ValueError("the leaflets leave the ventricle or reach too close to the apex")
+    return outline
+
+
+def build(params: Parameters, refinement: int = 0) -> None:
+    """Fill the current (empty) gmsh model with the geometry and physical groups and mesh it in 2D.
+
+    Call on one rank only, with gmsh initialised by the caller. Every element size is divided by
+    ``2**refinement``: the leaflets' edge counts at refinement 0 are multiplied by ``2**refinement``, so
+    their structured meshes are nested and have exactly 4x the cells per level. The seal between the tips
+    stays one element (its length is the contact gap).
+    """
+    _set_mesh_options()
+    geo = gmsh.model.geo
+    a, b = params.lv_short_semi_axis, params.lv_long_semi_axis
+    posterior_outline = _posterior_outline(params)
+    anterior_outline = posterior_outline.mirrored(params.valve_centre_x)
+    posterior = _add_leaflet(posterior_outline)
+    anterior = _add_leaflet(anterior_outline)
+
+    def point(x, y):
+        return geo.addPoint(x, y, 0.0)
+
+    # Ventricle and aorta. The ellipse arcs need its centre and a point on its major (y) axis.
+    y_inlet = params.apex_inlet_y
+    x_inlet = a * math.sqrt(1 - (y_inlet / b) ** 2)
+    centre, major_axis_point = point(0.0, 0.0), point(0.0, -b)
+    inlet_left, inlet_right = point(-x_inlet, y_inlet), point(x_inlet, y_inlet)
+    septal_base = point(a, 0.0)
+    aorta_anterior_x = a - params.aortic_septal_offset
+    aorta_posterior_x = aorta_anterior_x - params.aortic_width
+    offset_from_septum = params.aortic_septal_offset > 0
+    aorta_anterior_base = point(aorta_anterior_x, 0.0) if offset_from_septum else septal_base
+    aorta_anterior_top = point(aorta_anterior_x, params.aortic_length)
+    aorta_posterior_top = point(aorta_posterior_x, params.aortic_length)
+    aorta_posterior_base = point(aorta_posterior_x, 0.0)
+
+    inlet = geo.addLine(inlet_left, inlet_right)
+    septal_wall = geo.addEllipseArc(inlet_right, centre, major_axis_point, septal_base)
+    basal_septum = [geo.addLine(septal_base, aorta_anterior_base)] if offset_from_septum else []
+    aorta_anterior_wall = geo.addLine(aorta_anterior_base, aorta_anterior_top)
+    outlet = geo.addLine(aorta_anterior_top, aorta_posterior_top)
+    aorta_posterior_wall = geo.addLine(aorta_posterior_top, aorta_posterior_base)
+    curtain = geo.addLine(aorta_posterior_base, anterior.points["hinge_ventricular"])
+    seal = geo.addLine(anterior.points["tip_atrial"], posterior.points["tip_atrial"])
+    posterior_wall = geo.addEllipseArc(posterior.points["hinge_ventricular"], centre, major_axis_point, inlet_left)
+    # Counter-clockwise: along the inlet, up the septum and the aorta, back along the base, down the
+    # anterior leaflet's wetted side, across the seal, up the posterior leaflet's, down the posterior wall.
+    fluid_loop = [inlet, septal_wall, *basal_septum, aorta_anterior_wall, outlet, aorta_posterior_wall, curtain,
+                  *anterior.fsi, anterior.tip, seal, -posterior.tip, *[-curve for curve in reversed(posterior.fsi)],
+                  posterior_wall]
+    fluid = geo.addPlaneSurface([geo.addCurveLoop(fluid_loop)])
+
+    for leaflet, outline in ((posterior, posterior_outline), (anterior, anterior_outline)):
+        _set_leaflet_divisions(params, outline, leaflet, refinement)
+    geo.mesh.setTransfiniteCurve(seal, 2)
+    geo.synchronize()
+
+    gmsh.model.addPhysicalGroup(2, [fluid], CELL_TAGS["fluid"], name="fluid")
+    facet_curves = {
+        "apex_inlet": [inlet],
+        "aortic_outlet": [outlet],
+        "ventricle_wall": [septal_wall, *basal_septum, aorta_anterior_wall, aorta_posterior_wall, curtain,
+                           posterior_wall],
+        "coaptation_seal": [seal],
+    }
+    for side, leaflet in (("anterior", anterior), ("posterior", posterior)):
+        gmsh.model.addPhysicalGroup(2, leaflet.surfaces, CELL_TAGS[f"{side}_leaflet"], name=f"{side}_leaflet")
+        facet_curves |= {
+            f"fsi_{side}": leaflet.fsi,
+            f"annulus_{side}": [leaflet.annulus],
+            f"tip_{side}": [leaflet.tip],
+            f"contact_{side}": [leaflet.contact],
+            f"atrial_{side}": leaflet.atrial,
+        }
+    for name, tag in FACET_TAGS.items():
+        gmsh.model.addPhysicalGroup(1, facet_curves[name], tag, name=name)
+
+    _set_fluid_size_field(params, [seal, anterior.tip, posterior.tip, *anterior.fsi, *posterior.fsi], seal,
+                          refinement)
+    gmsh.model.mesh.generate(2)
+
+
+@dataclass(frozen=True)
+class _LeafletEntities:
+    """The gmsh entities of one leaflet: corner points by name, curves by role, its three surfaces."""
+
+    points: dict[str, int]
+    fsi: list[int]  # ventricular face: straight part, bend, coaptation zone
+    atrial: list[int]  # atrial face of the straight part and the bend
+    contact: int  # atrial face of the coaptation zone
+    annulus: int
+    tip: int
+    across: list[int]  # the curves through the thickness: annulus, the two cuts between pieces, tip
+    along: list[tuple[int, int]]  # (ventricular, atrial) faces of each piece
+    surfaces: list[int]  # straight part, bend, coaptation zone
+
+
+def _add_leaflet(outline: LeafletOutline) -> _LeafletEntities:
+    geo = gmsh.model.geo
+    p = {name: geo.addPoint(*getattr(outline, name), 0.0) for name in _CORNER_NAMES}
+    ventricular_straight = geo.addLine(p["hinge_ventricular"], p["bend_start_ventricular"])
+    ventricular_bend = geo.addCircleArc(p["bend_start_ventricular"], p["bend_centre"], p["coaptation_ventricular"])
+    ventricular_coaptation = geo.addLine(p["coaptation_ventricular"], p["tip_ventricular"])
+    atrial_straight = geo.addLine(p["hinge_atrial"], p["bend_start_atrial"])
+    atrial_bend = geo.addCircleArc(p["bend_start_atrial"], p["bend_centre"], p["coaptation_atrial"])
+    contact = geo.addLine(p["coaptation_atrial"], p["tip_atrial"])
+    annulus = geo.addLine(p["hinge_ventricular"], p["hinge_atrial"])
+    # The cuts between the three pieces run through the thickness inside the leaflet: no boundary.
+    bend_start = geo.addLine(p["bend_start_ventricular"], p["bend_start_atrial"])
+    coaptation_start = geo.addLine(p["coaptation_ventricular"], p["coaptation_atrial"])
+    tip = geo.addLine(p["tip_ventricular"], p["tip_atrial"])
+    loops = (
+        [ventricular_straight, bend_start, -atrial_straight, -annulus],
+        [ventricular_bend, coaptation_start, -atrial_bend, -bend_start],
+        [ventricular_coaptation, tip, -contact, -coaptation_start],
+    )
+    return _LeafletEntities(
+        points=p,
+        fsi=[ventricular_straight, ventricular_bend, ventricular_coaptation],
+        atrial=[atrial_straight, atrial_bend],
+        contact=contact,
+        annulus=annulus,
+        tip=tip,
+        across=[annulus, bend_start, coaptation_start, tip],
+        along=[(ventricular_straight, atrial_straight), (ventricular_bend, atrial_bend),
+               (ventricular_coaptation, contact)],
+        surfaces=[geo.addPlaneSurface([geo.addCurveLoop(loop)]) for loop in loops],
+    )
+
+
+def _edge_count(length: float, size: float) -> int:
+    """The fewest edges of at most ``size`` on ``length`` (a rounding margin keeps 4 mm / 0.2 mm at 20)."""
+    return max(1, math.ceil(length / size * (1 - 1e-9)))
+
+
+def _thickness_layers(params: Parameters, refinement: int) -> int:
+    return _edge_count(params.leaflet_thickness, params.size_thickness) * 2**refinement
+
+
+def _set_leaflet_divisions(params: Parameters, outline: LeafletOutline, leaflet: _LeafletEntities,
+                           refinement: int) -> None:
+    """Structured leaflet mesh: the same node count on both faces of each piece, the same layers across."""
+    mesh = gmsh.model.geo.mesh
+    for curve in leaflet.across:
+        mesh.setTransfiniteCurve(curve, _thickness_layers(params, refinement) + 1)
+    piece_lengths = (outline.straight_length, params.leaflet_bend_radius * outline.bend_angle,
+                     params.coaptation_length)
+    piece_sizes = (params.size_leaflet, params.size_leaflet, params.size_contact)
+    for (ventricular, atrial), length, size in zip(leaflet.along, piece_lengths, piece_sizes, strict=True):
+        nodes = _edge_count(length, size) * 2**refinement + 1
+        mesh.setTransfiniteCurve(ventricular, nodes)
+        mesh.setTransfiniteCurve(atrial, nodes)
+    for surface in leaflet.surfaces:
+        # Alternating diagonals: no preferred direction in the leaflet's triangulation.
+        mesh.setTransfiniteSurface(surface, "Alternate")
+
+
+def _set_fluid_size_field(params: Parameters, wetted: list[int], seal: int, refinement: int) -> None:
+    """Fluid element size: size_leaflet on the leaflets' wetted curves, growing linearly to size_fluid over
+    size_growth_distance; finer around the seal, whose one edge is only contact_gap long."""
+    field = gmsh.model.mesh.field
+    scale = 2.0**-refinement
+    size_leaflet, size_fluid = params.size_leaflet * scale, params.size_fluid * scale
+
+    def distance_to(curves, sampling):
+        distance = field.add("Distance")
+        field.setNumbers(distance, "CurvesList", curves)
+        field.setNumber(distance, "Sampling", sampling)
+        return distance
+
+    def threshold(distance, size_min, size_max, dist_max):
+        size = field.add("Threshold")
+        field.setNumber(size, "InField", distance)
+        field.setNumber(size, "SizeMin", size_min)
+        field.setNumber(size, "SizeMax", size_max)
+        field.setNumber(size, "DistMin", 0.0)
+        field.setNumber(size, "DistMax", dist_max)
+        return size
+
+    # Distances are measured to points sampled along each curve; points a quarter of size_leaflet apart on
+    # the longest curve (the straight part, shorter than the leaflet) keep the size on the curves within a
+    # few percent of the target.
+    sampling = math.ceil(4 * params.leaflet_length / size_leaflet) + 1
+    leaflet_size = threshold(distance_to(wetted, sampling), size_leaflet, size_fluid, params.size_growth_distance)
+
+    # The seal's edge (contact_gap) sits between the tip edges (thickness / layers, ten times longer at the
+    # defaults): growing the size from the gap to the tip-edge size at a slope of 1/4 keeps the triangles
+    # around the seal from becoming slivers. Beyond that distance this field has no say.
+    tip_edge = params.leaflet_thickness / _thickness_layers(params, refinement)
+    seal_size_min = min(params.contact_gap, tip_edge)
+    # gmsh samples only a curve's interior (Sampling 2 gives no point at all); 3 puts one point at the seal's
+    # midpoint, within contact_gap / 2 of its ends.
+    seal_size = threshold(distance_to([seal], 3), seal_size_min, tip_edge, 4 * (tip_edge - seal_size_min))
+    field.setNumber(seal_size, "StopAtDistMax", 1)
+
+    background = field.add("Min")
+    field.setNumbers(background, "FieldsList", [leaflet_size, seal_size])
+    field.setAsBackgroundMesh(background)
+
+
+def _set_mesh_options() -> None:
+    """Options that fix the mesh: set explicitly, so a caller's or a newer gmsh's defaults cannot change it."""
+    gmsh.option.setNumber("General.Terminal", 0)
+    # One thread: the 2D mesher's result does not depend on thread scheduling.
+    gmsh.option.setNumber("General.NumThreads", 1)
+    gmsh.option.setNumber("Mesh.MaxNumThreads2D", 1)
+    gmsh.option.setNumber("Mesh.Algorithm", 6)  # Frontal-Delaunay
+    gmsh.option.setNumber("Mesh.RandomSeed", 1)
+    gmsh.option.setNumber("Mesh.ElementOrder", 1)
+    gmsh.option.setNumber("Mesh.RecombineAll", 0)
+    gmsh.option.setNumber("Mesh.Smoothing", 1)
+    # Only the background field sizes the fluid (the leaflets are transfinite): no point sizes, no
+    # curvature sizes, no interpolation of boundary sizes into the interior.
+    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)

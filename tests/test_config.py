@@ -1,0 +1,641 @@
+"""The scene configuration: valid scenes load, and bad input is refused before anything is meshed or solved.
+
+Most tests are in-process: the YAML of a valid scene (configs/) is loaded into plain data, one thing is
+changed, and ``scene_from_data`` must raise one ConfigError whose ``path`` is the exact key path and whose
+message says what is allowed. A few serial tests run the ``mitral-fsi`` command and check exit code 2, a
+single ``mitral-fsi: error:`` line on stderr and that no results folder appears for a bad scene.
+"""
+import dolfinx_solver  # noqa: F401  (initialises MPI/PETSc before dolfinx)
+
+import copy
+import dataclasses
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from mitral_fsi.config import (ConstantInTime, CosineRamp, FluidForce, LinearRamp, NoSlip, PointValue, Scene,
+                               Tabulated, VelocityInlet, load_scene, scene_from_data)
+from mitral_fsi.expressions import parse_expression
+from mitral_fsi.meshes import turek_hron
+from mitral_fsi.schema import ConfigError
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = ROOT / "configs"
+CFD1_FILE = CONFIGS / "turek_hron_cfd1.yaml"
+CSM1_FILE = CONFIGS / "turek_hron_csm1.yaml"
+SCENE_DATA = {"cfd1": yaml.safe_load(CFD1_FILE.read_text()), "csm1": yaml.safe_load(CSM1_FILE.read_text())}
+MITRAL_FSI = Path(sys.executable).parent / "mitral-fsi"
+
+FACET_NAMES = tuple(turek_hron.FACET_TAGS)
+CELL_NAMES = tuple(turek_hron.CELL_TAGS)
+MESH_PARAMETER_NAMES = tuple(f.name for f in dataclasses.fields(turek_hron.Parameters))
+TIME_FUNCTION_KINDS = "constant, linear_ramp, cosine_ramp, table"
+EXPRESSION_NAMES = "abs, cos, exp, log, maximum, minimum, pi, sin, sqrt, tan, tanh, x, y"
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Helpers: edit a copy of a valid scene's plain data at a dotted key path ("fluid.boundary_conditions.0.kind")
+# ----------------------------------------------------------------------------------------------------------
+def _parent(data, dotted: str):
+    *parents, last = dotted.split(".")
+    node = data
+    for key in parents:
+        node = node[int(key)] if isinstance(node, list) else node.setdefault(key, {})
+    return node, (int(last) if isinstance(node, list) else last)
+
+
+def with_value(scene: str, dotted: str, value):
+    """A deep copy of the named valid scene's data with ``dotted`` set to ``value``."""
+    data = copy.deepcopy(SCENE_DATA[scene])
+    node, key = _parent(data, dotted)
+    node[key] = value
+    return data
+
+
+def without_key(scene: str, dotted: str):
+    """A deep copy of the named valid scene's data with the key ``dotted`` removed."""
+    data = copy.deepcopy(SCENE_DATA[scene])
+    node, key = _parent(data, dotted)
+    del node[key]
+    return data
+
+
+def assert_rejected(data, path: str, *words: str) -> ConfigError:
+    """``scene_from_data(data)`` raises a ConfigError at ``path`` whose message contains every one of ``words``."""
+    with pytest.raises(ConfigError) as info:
+        scene_from_data(data)
+    err = info.value
+    assert err.path == path, f"path {err.path!r} != {path!r} (message: {err.message})"
+    for word in words:
+        assert word in err.message, f"{word!r} not in {err.message!r}"
+    assert str(err) == (f"{path}: {err.message}" if path else err.message)
+    assert "\n" not in str(err)
+    return err
+
+
+# ----------------------------------------------------------------------------------------------------------
+# The valid scenes
+# ----------------------------------------------------------------------------------------------------------
+def test_cfd1_scene_loads_with_its_values():
+    scene = load_scene(CFD1_FILE)
+    assert isinstance(scene, Scene)
+    assert scene.name == "turek_hron_cfd1"
+    assert scene.physics == ("fluid",)
+    assert scene.solid is None and scene.ale is None and scene.coupling is None and scene.contact is None
+    assert scene.mesh.builder == "turek_hron" and scene.mesh.refinement == 0
+    assert scene.mesh.parameters == turek_hron.Parameters()
+    assert scene.fluid.density == 1000.0 and scene.fluid.viscosity == 1.0
+    assert scene.fluid.domain == "fluid" and scene.fluid.velocity_degree == 2
+    inlet, walls = scene.fluid.boundary_conditions
+    assert isinstance(inlet, VelocityInlet) and inlet.boundaries == ("inlet",)
+    assert inlet.time_function == ConstantInTime(value=1.0)  # the default when no time_function is given
+    assert isinstance(walls, NoSlip) and walls.boundaries == ("walls", "cylinder", "flag_interface")
+    assert scene.time.mode == "steady" and scene.time.dt is None
+    assert scene.output.fields == ("velocity", "pressure")
+    drag, lift = scene.output.quantities
+    assert drag == FluidForce(name="drag", component="x", boundaries=("cylinder", "flag_interface"))
+    assert lift == FluidForce(name="lift", component="y", boundaries=("cylinder", "flag_interface"))
+
+
+def test_csm1_scene_loads_with_its_values():
+    scene = load_scene(CSM1_FILE)
+    assert scene.name == "turek_hron_csm1"
+    assert scene.physics == ("solid",)
+    assert scene.fluid is None
+    (material,) = scene.solid.materials
+    assert material.domain == "flag"
+    assert (material.density, material.youngs_modulus, material.poisson_ratio) == (1000.0, 1.4e6, 0.4)
+    # mu = E / (2 (1 + nu)) = 1.4e6 / 2.8; lambda = E nu / ((1 + nu)(1 - 2 nu)) = 1.4e6 * 0.4 / (1.4 * 0.2)
+    assert material.shear_modulus == pytest.approx(0.5e6, rel=1e-14)
+    assert material.lame_lambda == pytest.approx(2.0e6, rel=1e-14)
+    assert scene.solid.gravity == (0.0, -2.0)
+    assert scene.solid.boundary_conditions[0].boundaries == ("flag_clamp",)
+    assert scene.time.load_steps == 2
+    assert scene.output.fields == ("displacement",)
+    assert scene.output.quantities == (
+        PointValue(name="ux_A", field="displacement", point=(0.6, 0.2), component="x"),
+        PointValue(name="uy_A", field="displacement", point=(0.6, 0.2), component="y"),
+    )
+    assert scene.output.quantities[0].point == turek_hron.Parameters().point_a
+
+
+def test_scene_is_frozen():
+    scene = scene_from_data(copy.deepcopy(SCENE_DATA["cfd1"]))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        scene.name = "other"
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        scene.fluid.density = 1.0
+
+
+def test_numeric_strings_are_read_as_numbers():
+    """YAML reads 1e3 (no dot) as a string; a number field accepts it."""
+    scene = scene_from_data(with_value("cfd1", "fluid.density", "1e3"))
+    assert scene.fluid.density == 1000.0 and isinstance(scene.fluid.density, float)
+
+
+def test_mesh_parameters_are_converted_to_the_builders_parameters():
+    scene = scene_from_data(with_value("cfd1", "mesh.parameters", {"length": 3.0, "size_far": 0.05}))
+    assert scene.mesh.parameters == turek_hron.Parameters(length=3.0, size_far=0.05)
+
+
+def test_petsc_options_pass_through():
+    options = {"snes_rtol": 1e-10, "snes_max_it": 30, "ksp_type": "preonly", "snes_monitor": None}
+    scene = scene_from_data(with_value("cfd1", "petsc", options))
+    assert scene.petsc == options
+
+
+def test_inflow_expression_of_cfd1_is_the_parabola():
+    """1.5 U y (H - y) / (H/2)^2 with U = 0.2, H = 0.41: 0 on the walls, 1.5 U = 0.3 at mid-height."""
+    inlet = scene_from_data(copy.deepcopy(SCENE_DATA["cfd1"])).fluid.boundary_conditions[0]
+    ux, uy = (parse_expression(v, f"value[{i}]") for i, v in enumerate(inlet.value))
+    points = np.array([[0.0, 0.0, 0.0], [0.0, 0.205, 0.41], [0.0, 0.0, 0.0]])
+    np.testing.assert_allclose(ux(points), [0.0, 0.3, 0.0], atol=1e-15)
+    np.testing.assert_allclose(uy(points), [0.0, 0.0, 0.0])
+    assert not ux.is_constant and uy.is_constant
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Time functions: converted from YAML and evaluated against hand values
+# ----------------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("time_function, expected_type, values_at_t", [
+    pytest.param({"kind": "constant", "value": 2.5}, ConstantInTime, {0.0: 2.5, 3.0: 2.5, 100.0: 2.5}, id="constant"),
+    pytest.param({"kind": "constant"}, ConstantInTime, {0.0: 1.0, 7.0: 1.0}, id="constant-default-1"),
+    # a t / T + b with a = 2, T = 4, b = 1 (not clamped after T)
+    pytest.param({"kind": "linear_ramp", "a": 2.0, "T": 4.0, "b": 1.0}, LinearRamp,
+                 {0.0: 1.0, 1.0: 1.5, 2.0: 2.0, 4.0: 3.0, 8.0: 5.0}, id="linear_ramp"),
+    pytest.param({"kind": "linear_ramp"}, LinearRamp, {0.0: 0.0, 0.25: 0.25, 2.0: 2.0}, id="linear_ramp-defaults"),
+    # value (1 - cos(pi t / T)) / 2 before T, value after, with value = 3, T = 2
+    pytest.param({"kind": "cosine_ramp", "value": 3.0, "T": 2.0}, CosineRamp,
+                 {0.0: 0.0, 0.5: 3.0 * (1.0 - math.sqrt(0.5)) / 2.0, 1.0: 1.5, 1.5: 3.0 * (1.0 + math.sqrt(0.5)) / 2.0,
+                  2.0: 3.0, 10.0: 3.0}, id="cosine_ramp"),
+    # piecewise linear through (0, 0), (1, 2), (3, -2); constant outside
+    pytest.param({"kind": "table", "times": [0.0, 1.0, 3.0], "values": [0.0, 2.0, -2.0]}, Tabulated,
+                 {-1.0: 0.0, 0.0: 0.0, 0.5: 1.0, 1.0: 2.0, 2.0: 0.0, 2.5: -1.0, 3.0: -2.0, 10.0: -2.0}, id="table"),
+    pytest.param({"kind": "table", "times": [0.5], "values": [4.0]}, Tabulated, {0.0: 4.0, 0.5: 4.0, 9.0: 4.0},
+                 id="table-one-point"),
+])
+def test_time_function_evaluates_to_hand_values(time_function, expected_type, values_at_t):
+    scene = scene_from_data(with_value("cfd1", "fluid.boundary_conditions.0.time_function", time_function))
+    f = scene.fluid.boundary_conditions[0].time_function
+    assert type(f) is expected_type
+    for t, expected in values_at_t.items():
+        assert f(t) == pytest.approx(expected, rel=1e-14, abs=1e-14), f"f({t})"
+
+
+# ----------------------------------------------------------------------------------------------------------
+# One bad value -> one ConfigError with its key path and what is allowed
+# ----------------------------------------------------------------------------------------------------------
+# the inflow condition of CFD1: its key for with_value and its path in error messages
+INLET_VALUE, INLET_VALUE_PATH = "fluid.boundary_conditions.0.value", "fluid.boundary_conditions[0].value"
+INLET_TIME_FUNCTION = "fluid.boundary_conditions.0.time_function"
+INLET_TIME_FUNCTION_PATH = "fluid.boundary_conditions[0].time_function"
+
+
+def case(scene, key, value, path, *words, id):
+    return pytest.param(scene, key, value, path, words, id=id)
+
+
+UNKNOWN_KEYS = [
+    case("cfd1", "fluid.densty", 1000.0, "fluid.densty", "unknown key", "did you mean 'density'?",
+         "allowed keys: density, viscosity, boundary_conditions, domain, velocity_degree", id="fluid-key"),
+    case("cfd1", "tme", {"mode": "steady"}, "tme", "unknown key", "did you mean 'time'?",
+         "allowed keys: name, mesh, description, fluid, solid, ale, coupling, contact, time, petsc, output",
+         id="top-level-key"),
+    case("csm1", "solid.materials.0.youngs_moduls", 1.0, "solid.materials[0].youngs_moduls",
+         "did you mean 'youngs_modulus'?", id="material-key"),
+    case("cfd1", "fluid.boundary_conditions.0.velocity", 1.0, "fluid.boundary_conditions[0].velocity",
+         "unknown key", "allowed keys: boundaries, value, kind, time_function", id="boundary-condition-key"),
+    case("cfd1", INLET_TIME_FUNCTION, {"kind": "cosine_ramp", "duration": 2.0},
+         f"{INLET_TIME_FUNCTION_PATH}.duration", "unknown key", "allowed keys: kind, value, T",
+         id="time-function-key"),
+    case("cfd1", "output.quantity", [], "output.quantity", "did you mean 'quantities'?", id="output-key"),
+    case("cfd1", "time.step", 0.1, "time.step", "unknown key", "dt", id="time-key"),
+]
+
+WRONG_TYPES = [
+    case("cfd1", "fluid.density", "heavy", "fluid.density", "expected a number", "[kg/m^3]", id="string-for-number"),
+    case("cfd1", "fluid.density", True, "fluid.density", "expected a number", id="bool-for-number"),
+    case("cfd1", "fluid.density", [1000.0], "fluid.density", "expected a number", id="list-for-number"),
+    case("cfd1", "fluid.density", float("nan"), "fluid.density", "not a finite number", id="nan"),
+    case("cfd1", "fluid.viscosity", float("inf"), "fluid.viscosity", "not a finite number", id="inf"),
+    case("cfd1", "fluid.velocity_degree", 2.5, "fluid.velocity_degree", "expected an integer", id="float-for-int"),
+    case("cfd1", "mesh.refinement", True, "mesh.refinement", "expected an integer", id="bool-for-int"),
+    case("cfd1", "mesh.refinement", "1", "mesh.refinement", "expected an integer", id="string-for-int"),
+    case("cfd1", "name", 3, "name", "expected a string", id="number-for-string"),
+    case("cfd1", "fluid", [1], "fluid", "expected a mapping (FluidConfig)", id="list-for-section"),
+    case("cfd1", "fluid.boundary_conditions", {"kind": "no_slip"}, "fluid.boundary_conditions",
+         "expected a list", id="mapping-for-list"),
+    case("cfd1", "fluid.boundary_conditions.1.boundaries", "walls", "fluid.boundary_conditions[1].boundaries",
+         "expected a list", id="string-for-boundary-list"),
+    case("cfd1", "fluid.boundary_conditions.1", "no_slip", "fluid.boundary_conditions[1]",
+         "expected a mapping with a 'kind' key", "no_slip, velocity, pressure", id="string-for-boundary-condition"),
+    case("csm1", "solid.gravity", 9.81, "solid.gravity", "expected a list", id="number-for-vector"),
+    case("csm1", "solid.gravity", [0.0, -2.0, 0.0], "solid.gravity", "expected a list of 2 values, got 3",
+         id="3d-gravity"),
+    case("cfd1", INLET_VALUE, [0.2], INLET_VALUE_PATH,
+         "expected a list of 2 values, got 1", id="1-component-velocity"),
+    case("cfd1", INLET_VALUE, [0.2, None], f"{INLET_VALUE_PATH}[1]",
+         "a value is required", id="null-component"),
+    case("cfd1", INLET_VALUE, [0.2, True], f"{INLET_VALUE_PATH}[1]",
+         "is not a number or a string", id="bool-component"),
+    case("cfd1", "mesh.parameters", [1], "mesh.parameters", "expected a mapping (Parameters)",
+         id="list-for-parameters"),
+    case("cfd1", "petsc", ["snes_rtol"], "petsc", "expected a mapping", id="list-for-petsc"),
+    case("cfd1", "petsc.snes_rtol", [1e-8], "petsc.snes_rtol", "is not a number", id="list-for-petsc-option"),
+    case("cfd1", "output.quantities.0.point", [0.6, 0.2], "output.quantities[0].point", "unknown key",
+         id="point-on-fluid-force"),
+]
+
+OUT_OF_RANGE = [
+    case("cfd1", "fluid.density", -1.0, "fluid.density", "-1.0 is out of range", "allowed: > 0 [kg/m^3]",
+         id="negative-fluid-density"),
+    case("cfd1", "fluid.density", 0, "fluid.density", "out of range", "> 0", id="zero-fluid-density"),
+    case("cfd1", "fluid.viscosity", 0.0, "fluid.viscosity", "out of range", "> 0 [Pa s]", "dynamic viscosity",
+         id="zero-viscosity"),
+    case("cfd1", "fluid.velocity_degree", 1, "fluid.velocity_degree", "allowed: >= 2 and <= 3", id="velocity-degree-1"),
+    case("csm1", "solid.materials.0.density", -1000.0, "solid.materials[0].density", "out of range",
+         "> 0 [kg/m^3]", id="negative-solid-density"),
+    case("csm1", "solid.materials.0.youngs_modulus", 0.0, "solid.materials[0].youngs_modulus", "> 0 [Pa]",
+         id="zero-youngs-modulus"),
+    case("csm1", "solid.materials.0.poisson_ratio", 0.5, "solid.materials[0].poisson_ratio", "0.5 is out of range",
+         "> -1 and < 0.5", "compressible", id="poisson-ratio-0.5"),
+    case("csm1", "solid.materials.0.poisson_ratio", 0.7, "solid.materials[0].poisson_ratio", "< 0.5",
+         id="poisson-ratio-above-0.5"),
+    case("csm1", "solid.materials.0.poisson_ratio", -1.0, "solid.materials[0].poisson_ratio", "> -1",
+         id="poisson-ratio-minus-1"),
+    case("csm1", "solid.displacement_degree", 4, "solid.displacement_degree", ">= 1 and <= 3",
+         id="displacement-degree-4"),
+    case("cfd1", "mesh.refinement", 7, "mesh.refinement", "7 is out of range", ">= 0 and <= 6", id="refinement-7"),
+    case("cfd1", "mesh.refinement", -1, "mesh.refinement", ">= 0 and <= 6", id="refinement-negative"),
+    case("cfd1", "time.end", -1.0, "time.end", ">= 0 [s]", id="negative-end"),
+    case("cfd1", "time.dt", 0.0, "time.dt", "> 0 [s]", id="zero-dt"),
+    case("cfd1", "time.load_steps", 0, "time.load_steps", ">= 1 and <= 1000", id="zero-load-steps"),
+    case("cfd1", "time.max_retries", 21, "time.max_retries", "<= 20", id="too-many-retries"),
+    case("cfd1", "output.every", 0, "output.every", ">= 1", id="output-every-0"),
+    case("cfd1", INLET_TIME_FUNCTION, {"kind": "linear_ramp", "T": 0.0},
+         f"{INLET_TIME_FUNCTION_PATH}.T", "> 0 [s]", id="linear-ramp-T-0"),
+    case("cfd1", INLET_TIME_FUNCTION, {"kind": "cosine_ramp", "T": -2.0},
+         f"{INLET_TIME_FUNCTION_PATH}.T", "> 0 [s]", id="cosine-ramp-T-negative"),
+]
+
+NOT_ALLOWED_CHOICES = [
+    case("cfd1", "time.mode", "unsteady", "time.mode", "'unsteady' is not allowed", "allowed: 'steady', 'transient'",
+         id="time-mode"),
+    case("cfd1", "time.scheme", "bdf3", "time.scheme", "allowed: 'bdf1', 'bdf2'", "did you mean 'bdf2'?",
+         id="time-scheme"),
+    case("cfd1", "mesh.builder", "turek", "mesh.builder", "allowed: 'turek_hron'", "did you mean 'turek_hron'?",
+         id="mesh-builder"),
+    case("cfd1", "fluid.boundary_conditions.0.kind", "velocty", "fluid.boundary_conditions[0].kind",
+         "allowed: no_slip, velocity, pressure", "did you mean 'velocity'?", id="fluid-bc-kind"),
+    case("csm1", "solid.boundary_conditions.0.kind", "fixed", "solid.boundary_conditions[0].kind",
+         "allowed: clamped, displacement, traction", id="solid-bc-kind"),
+    case("csm1", "solid.materials.0.kind", "neo_hookean", "solid.materials[0].kind",
+         "allowed: 'saint_venant_kirchhoff'", id="material-kind"),
+    case("cfd1", "output.fields", ["velocity", "vorticity"], "output.fields[1]", "'vorticity' is not allowed",
+         "allowed: 'velocity', 'pressure', 'displacement'", id="output-field"),
+    case("cfd1", "output.quantities.0.component", "z", "output.quantities[0].component", "allowed: 'x', 'y'",
+         id="force-component"),
+    case("cfd1", "output.quantities.0.kind", "integral", "output.quantities[0].kind",
+         "allowed: fluid_force, point_value", id="quantity-kind"),
+]
+
+MESH_NAMES = [
+    case("cfd1", "fluid.boundary_conditions.1.boundaries", ["walls", "top"],
+         "fluid.boundary_conditions[1].boundaries[1]",
+         "the mesh has no facet tag 'top'", "facet tags of this mesh builder: " + ", ".join(FACET_NAMES),
+         id="unknown-fluid-boundary"),
+    case("csm1", "solid.boundary_conditions.0.boundaries", ["flag_clmp"], "solid.boundary_conditions[0].boundaries[0]",
+         "no facet tag 'flag_clmp'", "did you mean 'flag_clamp'?", id="misspelt-solid-boundary"),
+    case("csm1", "solid.boundary_conditions.0.boundaries", [], "solid.boundary_conditions[0].boundaries",
+         "at least one facet tag is required", *FACET_NAMES, id="empty-boundary-list"),
+    case("cfd1", "output.quantities.0.boundaries", ["cylindr"], "output.quantities[0].boundaries[0]",
+         "no facet tag 'cylindr'", "did you mean 'cylinder'?", id="unknown-force-boundary"),
+    case("cfd1", "fluid.domain", "fluids", "fluid.domain", "the mesh has no cell tag 'fluids'",
+         "did you mean 'fluid'?", "cell tags of this mesh builder: " + ", ".join(CELL_NAMES),
+         id="unknown-fluid-domain"),
+    case("csm1", "solid.materials.0.domain", "bar", "solid.materials[0].domain", "no cell tag 'bar'", *CELL_NAMES,
+         id="unknown-material-domain"),
+]
+
+TIME_FUNCTIONS = [
+    case("cfd1", INLET_TIME_FUNCTION, {"kind": "sine"},
+         f"{INLET_TIME_FUNCTION_PATH}.kind", "'sine' is not allowed", "allowed: " + TIME_FUNCTION_KINDS,
+         id="unknown-kind"),
+    case("cfd1", INLET_TIME_FUNCTION, {"kind": "cosine"},
+         f"{INLET_TIME_FUNCTION_PATH}.kind", "did you mean 'cosine_ramp'?", id="misspelt-kind"),
+    case("cfd1", INLET_TIME_FUNCTION, {"value": 1.0},
+         f"{INLET_TIME_FUNCTION_PATH}.kind", "missing", "allowed: " + TIME_FUNCTION_KINDS,
+         id="missing-kind"),
+    case("cfd1", INLET_TIME_FUNCTION, 2.0, INLET_TIME_FUNCTION_PATH,
+         "expected a mapping with a 'kind' key", TIME_FUNCTION_KINDS, id="number-for-time-function"),
+    case("cfd1", INLET_TIME_FUNCTION, {"kind": "table", "times": [0, 1, 2], "values": [0, 1]},
+         f"{INLET_TIME_FUNCTION_PATH}.values", "has 2 entries but times has 3", id="table-unequal-lengths"),
+    case("cfd1", INLET_TIME_FUNCTION, {"kind": "table", "times": [0, 1, 1], "values": [0, 1, 2]},
+         f"{INLET_TIME_FUNCTION_PATH}.times", "must increase strictly", id="table-repeated-time"),
+    case("cfd1", INLET_TIME_FUNCTION, {"kind": "table", "times": [0, 2, 1], "values": [0, 1, 2]},
+         f"{INLET_TIME_FUNCTION_PATH}.times", "must increase strictly", id="table-decreasing-time"),
+    case("cfd1", INLET_TIME_FUNCTION, {"kind": "table", "times": [], "values": []},
+         f"{INLET_TIME_FUNCTION_PATH}.times", "at least one point", id="table-empty"),
+    case("cfd1", INLET_TIME_FUNCTION, {"kind": "table", "times": [0, "soon"], "values": [0, 1]},
+         f"{INLET_TIME_FUNCTION_PATH}.times[1]", "expected a number", id="table-non-numeric-time"),
+]
+
+EXPRESSIONS = [
+    case("cfd1", INLET_VALUE, ["1.5 * (y", 0.0], f"{INLET_VALUE_PATH}[0]",
+         "'1.5 * (y' is not a valid expression", id="syntax-error"),
+    case("cfd1", INLET_VALUE, [0.0, ""], f"{INLET_VALUE_PATH}[1]",
+         "is not a valid expression", id="empty-string"),
+    case("cfd1", INLET_VALUE, ["z * y", 0.0], f"{INLET_VALUE_PATH}[0]",
+         "unknown name 'z'", "allowed: " + EXPRESSION_NAMES, id="unknown-name-z"),
+    case("cfd1", INLET_VALUE, ["__import__('os').system('true')", 0.0],
+         f"{INLET_VALUE_PATH}[0]", "only these functions may be called: sin, cos", id="__import__"),
+    case("cfd1", INLET_VALUE, [0.0, "open('scene.yaml')"], f"{INLET_VALUE_PATH}[1]",
+         "only these functions may be called", id="open"),
+    case("cfd1", INLET_VALUE, ["x.real", 0.0], f"{INLET_VALUE_PATH}[0]",
+         "Attribute is not allowed", "use arithmetic", id="attribute"),
+    case("cfd1", INLET_VALUE, ["lambda: x", 0.0], f"{INLET_VALUE_PATH}[0]",
+         "Lambda is not allowed", id="lambda"),
+    case("cfd1", INLET_VALUE, ["x if y > 0 else 0", 0.0], f"{INLET_VALUE_PATH}[0]",
+         "is not allowed", id="conditional"),
+    case("cfd1", INLET_VALUE, ["[x, y][0]", 0.0], f"{INLET_VALUE_PATH}[0]",
+         "is not allowed", id="list-and-subscript"),
+    case("cfd1", "fluid.boundary_conditions.1", {"kind": "pressure", "boundaries": ["outlet"], "value": "p0 * y"},
+         "fluid.boundary_conditions[1].value", "unknown name 'p0'", id="pressure-value"),
+    case("csm1", "solid.boundary_conditions.0", {"kind": "traction", "boundaries": ["flag_clamp"], "value": [0.0, "t"]},
+         "solid.boundary_conditions[0].value[1]", "unknown name 't'", id="traction-value"),
+    case("csm1", "solid.boundary_conditions.0", {"kind": "displacement", "boundaries": ["flag_clamp"],
+                                                 "value": ["x +", 0.0]},
+         "solid.boundary_conditions[0].value[0]", "is not a valid expression", id="displacement-value"),
+]
+
+TIME_SETTINGS = [
+    case("cfd1", "time", {"mode": "transient", "end": 1.0}, "time.dt", "a transient scene needs a time step dt > 0",
+         id="transient-without-dt"),
+    case("cfd1", "time", {"mode": "transient", "dt": 0.01}, "time.end", "a transient scene needs end > 0",
+         id="transient-without-end"),
+    case("cfd1", "time", {"mode": "transient", "dt": 0.5, "end": 0.1}, "time.dt", "larger than end", id="dt-above-end"),
+]
+
+PHYSICS = [
+    case("cfd1", "ale", {"mesh_motion": "harmonic"}, "ale", "not yet supported", "supported physics: fluid, solid",
+         id="ale"),
+    case("cfd1", "coupling", {"kind": "monolithic"}, "coupling", "not yet supported", id="coupling"),
+    case("csm1", "contact", {"penalty": 1e6}, "contact", "not yet supported", id="contact"),
+    case("csm1", "ale", {}, "ale", "not yet supported", id="ale-empty-mapping"),
+    case("cfd1", "solid", SCENE_DATA["csm1"]["solid"], "solid", "coupling", "not yet supported",
+         "either a 'fluid' or a 'solid'", id="fluid-and-solid"),
+    case("cfd1", "fluid", None, "", "the scene has no physics", id="no-physics"),
+    case("csm1", "solid.materials", [], "solid.materials", "at least one material", id="no-material"),
+    case("csm1", "solid.materials", SCENE_DATA["csm1"]["solid"]["materials"] * 2, "solid.materials",
+         "each domain may have one material", id="two-materials-one-domain"),
+]
+
+OUTPUTS = [
+    case("cfd1", "output.fields", ["velocity", "displacement"], "output.fields[1]",
+         "'displacement' needs the solid physics", "fields available: velocity, pressure", id="displacement-in-cfd1"),
+    case("csm1", "output.fields", ["pressure"], "output.fields[0]", "'pressure' needs the fluid physics",
+         "fields available: displacement", id="pressure-in-csm1"),
+    case("cfd1", "output.quantities.1.name", "drag", "output.quantities", "names must be unique", "['drag', 'drag']",
+         id="duplicate-quantity-names"),
+    case("cfd1", "output.quantities.1", {"kind": "point_value", "name": "ux_A", "field": "displacement",
+                                         "point": [0.6, 0.2]},
+         "output.quantities[1].field", "'displacement' needs the solid physics", id="displacement-point-in-cfd1"),
+    case("csm1", "output.quantities.1", {"kind": "fluid_force", "name": "drag", "component": "x",
+                                         "boundaries": ["flag_interface"]},
+         "output.quantities[1]", "fluid_force needs the fluid physics", id="fluid-force-in-csm1"),
+    case("cfd1", "output.quantities.1", {"kind": "point_value", "name": "p", "field": "pressure", "point": [0.1, 0.1]},
+         "output.quantities[1].component", "pressure has component 'scalar'", id="pressure-with-component-x"),
+    case("csm1", "output.quantities.1.component", "scalar", "output.quantities[1].component",
+         "vectors have 'x' or 'y'", id="displacement-with-component-scalar"),
+]
+
+MESH_PARAMETERS = [
+    case("cfd1", "mesh.parameters", {"lenght": 3.0}, "mesh.parameters.lenght", "unknown key",
+         "did you mean 'length'?", "allowed keys: " + ", ".join(MESH_PARAMETER_NAMES), id="unknown-parameter"),
+    case("cfd1", "mesh.parameters", {"length": "long"}, "mesh.parameters.length", "expected a number",
+         id="non-numeric-parameter"),
+    case("cfd1", "mesh.parameters", {"flag_height": 0.5}, "mesh.parameters",
+         "flag_height must be positive and smaller than the cylinder diameter", id="parameters-refused-by-builder"),
+    case("cfd1", "mesh.parameters", {"cylinder_center_y": 0.39}, "mesh.parameters",
+         "the cylinder must lie strictly inside the channel", id="cylinder-outside-channel"),
+]
+
+
+@pytest.mark.parametrize("scene, key, value, path, words",
+                         UNKNOWN_KEYS + WRONG_TYPES + OUT_OF_RANGE + NOT_ALLOWED_CHOICES + MESH_NAMES + TIME_FUNCTIONS
+                         + EXPRESSIONS + TIME_SETTINGS + PHYSICS + OUTPUTS + MESH_PARAMETERS)
+def test_bad_value_is_rejected_with_its_key_path(scene, key, value, path, words):
+    assert_rejected(with_value(scene, key, value), path, *words)
+
+
+@pytest.mark.parametrize("scene, key, path, words", [
+    pytest.param("cfd1", "name", "name", ("required key is missing", "expected a string"), id="name"),
+    pytest.param("cfd1", "mesh", "mesh", ("required key is missing", "MeshConfig"), id="mesh"),
+    pytest.param("cfd1", "mesh.builder", "mesh.builder", ("required key is missing", "'turek_hron', 'mitral_2d'"),
+                 id="mesh-builder"),
+    pytest.param("cfd1", "fluid.density", "fluid.density", ("required key is missing", "expected a number"),
+                 id="fluid-density"),
+    pytest.param("cfd1", INLET_VALUE, INLET_VALUE_PATH,
+                 ("required key is missing",), id="inlet-value"),
+    pytest.param("cfd1", "fluid.boundary_conditions.1.boundaries", "fluid.boundary_conditions[1].boundaries",
+                 ("required key is missing", "a list"), id="no-slip-boundaries"),
+    pytest.param("cfd1", "fluid.boundary_conditions.0.kind", "fluid.boundary_conditions[0].kind",
+                 ("missing", "allowed: no_slip, velocity, pressure"), id="boundary-condition-kind"),
+    pytest.param("csm1", "solid.materials.0.domain", "solid.materials[0].domain", ("required key is missing",),
+                 id="material-domain"),
+    pytest.param("csm1", "solid.materials.0.poisson_ratio", "solid.materials[0].poisson_ratio",
+                 ("required key is missing", "expected a number"), id="poisson-ratio"),
+    pytest.param("csm1", "output.quantities.0.point", "output.quantities[0].point", ("required key is missing",),
+                 id="point-value-point"),
+])
+def test_missing_required_key_is_rejected(scene, key, path, words):
+    assert_rejected(without_key(scene, key), path, *words)
+
+
+def test_absent_optional_sections_take_their_defaults():
+    data = copy.deepcopy(SCENE_DATA["cfd1"])
+    for key in ("time", "output", "description"):
+        del data[key]
+    del data["mesh"]["refinement"]
+    scene = scene_from_data(data)
+    assert scene.time.mode == "steady" and scene.time.load_steps == 1
+    assert scene.output.fields == () and scene.output.quantities == ()
+    assert scene.mesh.refinement == 0
+    assert scene.description == ""
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Known bugs (see the reasons): expected to fail until the package is fixed
+# ----------------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("source", ["sin", "pi * sin", "minimum(x)", "1 / 0", "10**400", "1j"])
+def test_expression_that_cannot_be_evaluated_is_a_config_error(source):
+    assert_rejected(with_value("cfd1", INLET_VALUE, [source, 0.0]), f"{INLET_VALUE_PATH}[0]")
+
+
+def test_function_called_with_too_many_arguments_is_rejected():
+    assert_rejected(with_value("cfd1", INLET_VALUE, ["sin(x, y)", 0.0]), f"{INLET_VALUE_PATH}[0]")
+
+
+@pytest.mark.parametrize("kind", [["velocity"], {"name": "velocity"}])
+def test_kind_that_is_not_a_string_is_a_config_error(kind):
+    assert_rejected(with_value("cfd1", "fluid.boundary_conditions.0.kind", kind), "fluid.boundary_conditions[0].kind")
+
+
+# ----------------------------------------------------------------------------------------------------------
+# --set overrides: applied to the YAML data, then validated like the file
+# ----------------------------------------------------------------------------------------------------------
+def test_overrides_are_applied_and_converted():
+    scene = load_scene(CFD1_FILE, ("time.mode=transient", "time.dt=0.01", "time.end=0.1", "mesh.refinement=1",
+                                   "fluid.density=1e3", "fluid.viscosity = 2.0", "mesh.parameters.length=3.0",
+                                   "fluid.boundary_conditions.0.time_function={kind: cosine_ramp, T: 2}",
+                                   "output.fields=[velocity]"))
+    assert scene.time.mode == "transient" and scene.time.dt == 0.01 and scene.time.end == 0.1
+    assert scene.mesh.refinement == 1
+    assert scene.fluid.density == 1000.0 and scene.fluid.viscosity == 2.0
+    assert scene.mesh.parameters == turek_hron.Parameters(length=3.0)
+    assert scene.fluid.boundary_conditions[0].time_function == CosineRamp(value=1.0, T=2.0)
+    assert scene.output.fields == ("velocity",)
+
+
+def test_overrides_do_not_change_the_file():
+    text = CFD1_FILE.read_text()
+    load_scene(CFD1_FILE, ("fluid.density=2000",))
+    assert CFD1_FILE.read_text() == text
+    assert load_scene(CFD1_FILE).fluid.density == 1000.0
+
+
+@pytest.mark.parametrize("override, path, words", [
+    pytest.param("fluid.densty=1", "fluid.densty", ("unknown key", "did you mean 'density'?"), id="unknown-key"),
+    pytest.param("tme.dt=0.1", "tme", ("unknown key", "did you mean 'time'?"), id="unknown-section"),
+    pytest.param("fluid.density=-5", "fluid.density", ("-5.0 is out of range", "> 0 [kg/m^3]"), id="out-of-range"),
+    pytest.param("fluid.density=heavy", "fluid.density", ("expected a number",), id="wrong-type"),
+    pytest.param("mesh.refinement=7", "mesh.refinement", (">= 0 and <= 6",), id="refinement"),
+    pytest.param("mesh.parameters.lenght=3", "mesh.parameters.lenght", ("did you mean 'length'?",),
+                 id="mesh-parameter"),
+    pytest.param("time.mode=transient", "time.dt", ("needs a time step dt",), id="transient-without-dt"),
+    pytest.param("fluid.boundary_conditions.0.kind=velocty", "fluid.boundary_conditions[0].kind",
+                 ("did you mean 'velocity'?",), id="list-item"),
+    pytest.param("fluid.boundary_conditions.1.boundaries=[walls, top]", "fluid.boundary_conditions[1].boundaries[1]",
+                 ("no facet tag 'top'",), id="boundary-name"),
+    pytest.param("output.fields=[displacement]", "output.fields[0]", ("needs the solid physics",), id="output-field"),
+    pytest.param("ale.mesh_motion=harmonic", "ale", ("not yet supported",), id="unsupported-physics"),
+    pytest.param("fluid.boundary_conditions.5.kind=no_slip", "fluid.boundary_conditions.5",
+                 ("not an index of a list of 2 items",), id="index-out-of-range"),
+    pytest.param("fluid.boundary_conditions.first.kind=no_slip", "fluid.boundary_conditions.first",
+                 ("not an index",), id="index-not-a-number"),
+    pytest.param("name.x=1", "name.x", ("not a mapping",), id="key-below-a-string"),
+    pytest.param("fluid.density", "--set", ("'fluid.density' is not of the form section.key=value",), id="no-equals"),
+    pytest.param("=3", "--set", ("is not of the form section.key=value",), id="no-key"),
+])
+def test_bad_override_is_rejected_with_its_key_path(override, path, words):
+    with pytest.raises(ConfigError) as info:
+        load_scene(CFD1_FILE, (override,))
+    assert info.value.path == path, info.value
+    for word in words:
+        assert word in info.value.message, info.value
+
+
+# ----------------------------------------------------------------------------------------------------------
+# The scene file itself
+# ----------------------------------------------------------------------------------------------------------
+def test_missing_scene_file_is_rejected(tmp_path):
+    missing = tmp_path / "nothing.yaml"
+    with pytest.raises(ConfigError, match="does not exist") as info:
+        load_scene(missing)
+    assert info.value.path == "" and str(missing) in info.value.message
+
+
+@pytest.mark.parametrize("text, words", [
+    pytest.param("- name: a\n- name: b\n", ("must hold a mapping",), id="list"),
+    pytest.param("", ("must hold a mapping",), id="empty"),
+    pytest.param("name: a\nmesh: {builder: turek_hron\n", ("is not valid YAML",), id="invalid-yaml"),
+])
+def test_scene_file_that_is_not_a_yaml_mapping_is_rejected(tmp_path, text, words):
+    path = tmp_path / "scene.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as info:
+        load_scene(path)
+    assert info.value.path == ""
+    for word in words:
+        assert word in info.value.message
+
+
+def test_invalid_yaml_message_is_one_line(tmp_path):
+    path = tmp_path / "scene.yaml"
+    path.write_text("name: a\nmesh: {builder: turek_hron\nfluid: [\n")
+    with pytest.raises(ConfigError) as info:
+        load_scene(path)
+    assert "\n" not in str(info.value) and "line 3" in str(info.value)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# The command line (serial: these spawn processes)
+# ----------------------------------------------------------------------------------------------------------
+def mitral_fsi(*args, cwd):
+    return subprocess.run([str(MITRAL_FSI), *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=120)
+
+
+def assert_bad_input(result, *words):
+    assert result.returncode == 2, (result.returncode, result.stdout, result.stderr)
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("mitral-fsi: error: "), result.stderr
+    for word in words:
+        assert word in lines[0], result.stderr
+    assert result.stdout == ""
+
+
+@pytest.mark.serial
+def test_cli_validate_valid_scene_exits_0(tmp_path):
+    result = mitral_fsi("validate", CFD1_FILE, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "valid (turek_hron_cfd1; physics fluid;" in result.stdout
+    assert "error" not in result.stderr
+    assert list(tmp_path.iterdir()) == []  # validate writes nothing
+
+
+@pytest.mark.serial
+@pytest.mark.parametrize("command", ["validate", "run", "mesh"])
+def test_cli_bad_override_exits_2_and_writes_nothing(tmp_path, command):
+    output = tmp_path / "out"
+    result = mitral_fsi(command, CFD1_FILE, "--set", "fluid.densty=1000", "--output", output, cwd=tmp_path)
+    assert_bad_input(result, "fluid.densty: unknown key", "did you mean 'density'?")
+    assert not output.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.serial
+@pytest.mark.parametrize("override, words", [
+    pytest.param("solid.materials.0.poisson_ratio=0.5", ("solid.materials[0].poisson_ratio:", "< 0.5"),
+                 id="poisson-ratio"),
+    pytest.param("solid.boundary_conditions.0.boundaries=[root]",
+                 ("solid.boundary_conditions[0].boundaries[0]:", "no facet tag 'root'"), id="boundary-name"),
+    pytest.param("time.mode=transient", ("time.dt:", "needs a time step"), id="transient-without-dt"),
+    pytest.param("output.fields=[pressure]", ("output.fields[0]:", "needs the fluid physics"), id="output-field"),
+    pytest.param("contact.penalty=1e6", ("contact:", "not yet supported"), id="unsupported-physics"),
+    pytest.param("mesh.refinement", ("--set:", "section.key=value"), id="malformed-override"),
+])
+def test_cli_run_bad_scene_exits_2_before_any_results_folder(tmp_path, override, words):
+    """Without --output the results would go to results/<name> under the working directory."""
+    result = mitral_fsi("run", CSM1_FILE, "--set", override, cwd=tmp_path)
+    assert_bad_input(result, *words)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.serial
+def test_cli_bad_scene_file_exits_2(tmp_path):
+    scene = tmp_path / "scene.yaml"
+    data = with_value("cfd1", INLET_VALUE, ["z * y", 0.0])
+    scene.write_text(yaml.safe_dump(data))
+    output = tmp_path / "out"
+    result = mitral_fsi("run", scene, "--output", output, cwd=tmp_path)
+    assert_bad_input(result, "fluid.boundary_conditions[0].value[0]:", "unknown name 'z'")
+    assert not output.exists() and not (tmp_path / "results").exists()
+
+    result = mitral_fsi("validate", tmp_path / "missing.yaml", cwd=tmp_path)
+    assert_bad_input(result, "does not exist")

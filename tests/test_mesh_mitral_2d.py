@@ -1,0 +1,340 @@
+"""The mitral valve builder: gmsh on rank 0 -> dolfinx, checked by topology (which cells lie on each side of
+every tagged facet), by assembled areas and lengths, and by the geometry of the contact void.
+
+Vertices are identified across ranks by their input node numbers (``geometry.input_global_indices``), so
+every check gathers what it needs and gives the same answer serially and on several ranks.
+"""
+import dolfinx_solver  # noqa: F401  (initialises MPI/PETSc before dolfinx)
+
+import math
+
+import gmsh
+import numpy as np
+import pytest
+import ufl
+from dolfinx import fem, mesh
+from dolfinx.io import gmsh as gmshio
+from mpi4py import MPI
+
+from mitral_fsi.meshes import mitral_2d
+from mitral_fsi.meshes.mitral_2d import CELL_TAGS, FACET_TAGS, Parameters
+
+comm = MPI.COMM_WORLD
+PARAMS = Parameters()
+FLUID = CELL_TAGS["fluid"]
+SIDES = ("anterior", "posterior")
+LEAFLET = {side: CELL_TAGS[f"{side}_leaflet"] for side in SIDES}
+# The paper's mesh (Table 2): 21 contact vertices per leaflet.
+CONTACT_VERTICES_AT_REFINEMENT_0 = 21
+
+
+def mesh_from_builder(params: Parameters, refinement: int):
+    """The builder's mesh as dolfinx MeshData, ghosted by shared facets so both cells of an owned facet are local."""
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        build_error = None
+        if comm.rank == 0:
+            gmsh.model.add("mitral_2d")
+            try:
+                mitral_2d.build(params, refinement)
+            except Exception as error:  # re-raised on every rank below, so no rank waits in model_to_mesh
+                build_error = error
+        build_error = comm.bcast(build_error, root=0)
+        if build_error is not None:
+            raise build_error
+        partitioner = mesh.create_cell_partitioner(mesh.GhostMode.shared_facet, 2)
+        data = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=2, partitioner=partitioner)
+    finally:
+        gmsh.finalize()
+    data.mesh.topology.create_connectivity(1, 2)
+    return data
+
+
+@pytest.fixture(scope="module")
+def mesh_data():
+    return mesh_from_builder(PARAMS, 0)
+
+
+@pytest.fixture(scope="module")
+def mesh_data_refined():
+    return mesh_from_builder(PARAMS, 1)
+
+
+def assemble(integrand) -> float:
+    return comm.allreduce(fem.assemble_scalar(fem.form(integrand)), op=MPI.SUM)
+
+
+def gathered(array: np.ndarray) -> np.ndarray:
+    """The rows of ``array`` from all ranks, on every rank."""
+    return np.concatenate(comm.allgather(array))
+
+
+def tag_of_local_cells(data) -> np.ndarray:
+    cell_map = data.mesh.topology.index_map(2)
+    tags = np.full(cell_map.size_local + cell_map.num_ghosts, -1, dtype=np.int32)
+    tags[data.cell_tags.indices] = data.cell_tags.values
+    return tags
+
+
+def owned_facets(data, name: str) -> np.ndarray:
+    facets = data.facet_tags.find(FACET_TAGS[name])
+    return facets[facets < data.mesh.topology.index_map(1).size_local]
+
+
+def owned_cells(data, tag: int) -> np.ndarray:
+    cells = data.cell_tags.find(tag)
+    return cells[cells < data.mesh.topology.index_map(2).size_local]
+
+
+def cell_nodes(data, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Input node numbers and coordinates of the vertices of ``cells`` (local), gathered and deduplicated."""
+    return unique_nodes(data, data.mesh.geometry.dofmaps[0][cells].ravel())
+
+
+def cell_centroids(data, cells: np.ndarray) -> np.ndarray:
+    """Centroids of ``cells`` (local), gathered."""
+    return gathered(data.mesh.geometry.x[data.mesh.geometry.dofmaps[0][cells], :2].mean(axis=1))
+
+
+def facet_segments(data, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """End points (n, 2, 2) and input node numbers (n, 2) of the owned facets tagged ``name``, gathered."""
+    dofs = mesh.entities_to_geometry(data.mesh, 1, owned_facets(data, name))
+    points = data.mesh.geometry.x[dofs][:, :, :2]
+    numbers = data.mesh.geometry.input_global_indices[dofs]
+    return gathered(points.reshape(-1, 2, 2)), gathered(numbers.reshape(-1, 2))
+
+
+def unique_nodes(data, dofs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    numbers = gathered(data.mesh.geometry.input_global_indices[dofs])
+    points = gathered(data.mesh.geometry.x[dofs, :2])
+    numbers, first = np.unique(numbers, return_index=True)
+    return numbers, points[first]
+
+
+def test_physical_group_names_and_tags(mesh_data):
+    expected = {name: (2, tag) for name, tag in CELL_TAGS.items()}
+    expected |= {name: (1, tag) for name, tag in FACET_TAGS.items()}
+    assert {name: (group.dim, group.tag) for name, group in mesh_data.physical_groups.items()} == expected
+
+
+def test_every_group_is_present_and_not_empty(mesh_data):
+    for name, tag in CELL_TAGS.items():
+        assert comm.allreduce(len(owned_cells(mesh_data, tag)), op=MPI.SUM) > 0, name
+    for name in FACET_TAGS:
+        assert comm.allreduce(len(owned_facets(mesh_data, name)), op=MPI.SUM) > 0, name
+
+
+def test_every_local_cell_is_tagged(mesh_data):
+    # Ghosts included: the side checks below read the tags of both cells of every owned facet.
+    assert np.all(np.isin(tag_of_local_cells(mesh_data), list(CELL_TAGS.values())))
+
+
+def test_leaflets_have_equal_areas_close_to_length_times_thickness(mesh_data):
+    one = fem.Constant(mesh_data.mesh, 1.0)
+    dx = ufl.Measure("dx", domain=mesh_data.mesh, subdomain_data=mesh_data.cell_tags)
+    areas = {side: assemble(one * dx(LEAFLET[side])) for side in SIDES}
+    # Mirror images of each other: equal to rounding.
+    assert areas["anterior"] == pytest.approx(areas["posterior"], rel=1e-12)
+    # The exact strip has area length x thickness; the bend is meshed by chords, whose polygon has less area
+    # (by 0.16% of the leaflet at refinement 0).
+    nominal = PARAMS.leaflet_length * PARAMS.leaflet_thickness
+    assert nominal * (1 - 5e-3) <= areas["posterior"] <= nominal * (1 + 1e-12)
+
+
+def test_straight_boundary_lengths(mesh_data):
+    one = fem.Constant(mesh_data.mesh, 1.0)
+    ds = ufl.Measure("ds", domain=mesh_data.mesh, subdomain_data=mesh_data.facet_tags)
+    inlet_half_width = PARAMS.lv_short_semi_axis * math.sqrt(
+        1 - (PARAMS.apex_inlet_y / PARAMS.lv_long_semi_axis) ** 2)
+    lengths = {
+        "apex_inlet": 2 * inlet_half_width,
+        "aortic_outlet": PARAMS.aortic_width,
+        "coaptation_seal": PARAMS.contact_gap,
+        "contact_anterior": PARAMS.coaptation_length,
+        "contact_posterior": PARAMS.coaptation_length,
+        "tip_anterior": PARAMS.leaflet_thickness,
+        "tip_posterior": PARAMS.leaflet_thickness,
+        "annulus_anterior": PARAMS.leaflet_thickness,
+        "annulus_posterior": PARAMS.leaflet_thickness,
+    }
+    for name, length in lengths.items():
+        if name.startswith("tip"):  # the tip is wetted: an interior facet, measured by its segments
+            points, _ = facet_segments(mesh_data, name)
+            measured = np.linalg.norm(points[:, 1] - points[:, 0], axis=1).sum()
+        else:
+            measured = assemble(one * ds(FACET_TAGS[name]))
+        assert measured == pytest.approx(length, rel=1e-10), name
+
+
+def test_wetted_leaflet_facets_lie_between_fluid_and_their_leaflet(mesh_data):
+    """fsi_* and tip_* are exactly the facets with a fluid cell on one side and that leaflet's on the other."""
+    tags = tag_of_local_cells(mesh_data)
+    facet_to_cells = mesh_data.mesh.topology.connectivity(1, 2)
+    num_owned = mesh_data.mesh.topology.index_map(1).size_local
+    sides_of_facet = [tuple(sorted(tags[facet_to_cells.links(f)])) for f in range(num_owned)]
+    for side in SIDES:
+        between = {f for f, sides in enumerate(sides_of_facet) if sides == tuple(sorted((FLUID, LEAFLET[side])))}
+        wetted = set(owned_facets(mesh_data, f"fsi_{side}")) | set(owned_facets(mesh_data, f"tip_{side}"))
+        assert wetted == between, side
+        assert not set(owned_facets(mesh_data, f"fsi_{side}")) & set(owned_facets(mesh_data, f"tip_{side}"))
+
+
+@pytest.mark.parametrize("name, cell_tag", [
+    *[(f"{group}_{side}", LEAFLET[side]) for side in SIDES for group in ("contact", "annulus", "atrial")],
+    ("apex_inlet", FLUID), ("aortic_outlet", FLUID), ("ventricle_wall", FLUID), ("coaptation_seal", FLUID),
+])
+def test_boundary_facets_belong_to_one_cell_of_their_domain(mesh_data, name, cell_tag):
+    """Contact faces touch only their own leaflet (no fluid: the void is not wetted); so do the other solid
+    boundaries, and the fluid's own boundaries touch one fluid cell."""
+    tags = tag_of_local_cells(mesh_data)
+    facet_to_cells = mesh_data.mesh.topology.connectivity(1, 2)
+    for facet in owned_facets(mesh_data, name):
+        assert tags[facet_to_cells.links(facet)].tolist() == [cell_tag], name
+
+
+def test_every_boundary_facet_is_tagged(mesh_data):
+    facet_to_cells = mesh_data.mesh.topology.connectivity(1, 2)
+    num_owned = mesh_data.mesh.topology.index_map(1).size_local
+    boundary = {f for f in range(num_owned) if len(facet_to_cells.links(f)) == 1}
+    tagged = set(mesh_data.facet_tags.indices[mesh_data.facet_tags.indices < num_owned].tolist())
+    assert boundary <= tagged
+
+
+def test_leaflets_share_no_vertex(mesh_data):
+    numbers = [cell_nodes(mesh_data, owned_cells(mesh_data, LEAFLET[side]))[0] for side in SIDES]
+    assert len(numbers[0]) > 0 and len(numbers[1]) > 0
+    assert not set(numbers[0]) & set(numbers[1])
+
+
+def reflect(points: np.ndarray) -> np.ndarray:
+    """``points`` reflected about the valve's centre line."""
+    return points * [-1, 1] + [2 * PARAMS.valve_centre_x, 0]
+
+
+def same_point_sets(first: np.ndarray, second: np.ndarray) -> None:
+    """Every point of each set has a partner in the other at rounding distance (and the sets are equal in size)."""
+    assert first.shape == second.shape
+    distances = np.linalg.norm(first[:, None, :] - second[None, :, :], axis=2)
+    assert distances.min(axis=0).max() < 1e-12 and distances.min(axis=1).max() < 1e-12
+
+
+def test_leaflet_meshes_are_mirror_images(mesh_data):
+    """Same geometry and same mesh: the anterior leaflet reflected about the centre line is the posterior."""
+    vertices = {side: cell_nodes(mesh_data, owned_cells(mesh_data, LEAFLET[side]))[1] for side in SIDES}
+    same_point_sets(reflect(vertices["anterior"]), vertices["posterior"])
+    centroids = {side: cell_centroids(mesh_data, owned_cells(mesh_data, LEAFLET[side])) for side in SIDES}
+    same_point_sets(reflect(centroids["anterior"]), centroids["posterior"])
+
+
+def test_contact_boundaries_have_the_papers_vertex_count(mesh_data):
+    for side in SIDES:
+        _, numbers = facet_segments(mesh_data, f"contact_{side}")
+        assert len(np.unique(numbers)) == CONTACT_VERTICES_AT_REFINEMENT_0, side
+
+
+def point_to_segments_distance(points: np.ndarray, segments: np.ndarray) -> float:
+    """The least distance from any of ``points`` (n, 2) to any of ``segments`` (m, 2, 2)."""
+    start, direction = segments[:, 0], segments[:, 1] - segments[:, 0]
+    offset = points[:, None, :] - start[None, :, :]
+    along = np.clip(np.sum(offset * direction, axis=2) / np.sum(direction**2, axis=1), 0.0, 1.0)
+    return float(np.linalg.norm(offset - along[..., None] * direction, axis=2).min())
+
+
+def test_contact_boundaries_are_one_gap_apart(mesh_data):
+    segments = {side: facet_segments(mesh_data, f"contact_{side}")[0] for side in SIDES}
+    # The least distance between two polylines that do not cross is from a vertex of one to the other.
+    distance = min(point_to_segments_distance(segments[a].reshape(-1, 2), segments[b])
+                   for a, b in (SIDES, SIDES[::-1]))
+    assert distance == pytest.approx(PARAMS.contact_gap, rel=1e-9)
+
+
+def test_fluid_is_connected(mesh_data):
+    """One component when fluid cells are joined across the facets they share (union-find on all ranks)."""
+    tags = tag_of_local_cells(mesh_data)
+    topology = mesh_data.mesh.topology
+    facet_to_cells = topology.connectivity(1, 2)
+    cell_map = topology.index_map(2)
+    pairs = [facet_to_cells.links(f) for f in range(topology.index_map(1).size_local)]
+    fluid_pairs = np.array([p for p in pairs if len(p) == 2 and np.all(tags[p] == FLUID)], dtype=np.int32)
+    edges = gathered(cell_map.local_to_global(fluid_pairs.ravel()).reshape(-1, 2))
+    fluid_cells = gathered(cell_map.local_to_global(owned_cells(mesh_data, FLUID)))
+    parent = {int(c): int(c) for c in fluid_cells}
+
+    def root(cell):
+        while parent[cell] != cell:
+            parent[cell] = parent[parent[cell]]
+            cell = parent[cell]
+        return cell
+
+    for a, b in edges:
+        parent[root(int(a))] = root(int(b))
+    assert len({root(c) for c in parent}) == 1
+
+
+def test_cell_counts_and_refinement(mesh_data, mesh_data_refined):
+    counts = [data.mesh.topology.index_map(2).size_global for data in (mesh_data, mesh_data_refined)]
+    # Close to the paper's 1150 triangles at refinement 0.
+    assert 1000 <= counts[0] <= 1500
+    # The leaflets are structured: exactly 4x. The fluid grows by a bit less than 4x from refinement 0,
+    # where its boundary vertices (a third of its vertices, on the finely divided leaflet faces) are many
+    # against its interior ones: a triangulation has 2 x interior + boundary - 2 triangles, and refining
+    # doubles the boundary vertices but quadruples the interior ones.
+    for side in SIDES:
+        leaflet_counts = [comm.allreduce(len(owned_cells(data, LEAFLET[side])), op=MPI.SUM)
+                          for data in (mesh_data, mesh_data_refined)]
+        assert leaflet_counts[1] == 4 * leaflet_counts[0]
+    assert 3.0 <= counts[1] / counts[0] <= 4.5
+    # Sizes halve: the contact boundary has twice the edges.
+    _, numbers = facet_segments(mesh_data_refined, "contact_anterior")
+    assert len(np.unique(numbers)) == 2 * (CONTACT_VERTICES_AT_REFINEMENT_0 - 1) + 1
+
+
+def test_leaflets_are_at_least_two_elements_thick(mesh_data):
+    # The annulus edge runs through the thickness of the structured leaflet: its edges are the layers.
+    for side in SIDES:
+        _, numbers = facet_segments(mesh_data, f"annulus_{side}")
+        assert len(numbers) >= 2
+
+
+def test_aortic_tract_moved_off_the_septum():
+    params = Parameters(aortic_septal_offset=0.002)
+    data = mesh_from_builder(params, 0)
+    one = fem.Constant(data.mesh, 1.0)
+    ds = ufl.Measure("ds", domain=data.mesh, subdomain_data=data.facet_tags)
+    assert assemble(one * ds(FACET_TAGS["aortic_outlet"])) == pytest.approx(params.aortic_width, rel=1e-10)
+    points, _ = facet_segments(data, "aortic_outlet")
+    assert points[:, :, 0].max() == pytest.approx(params.lv_short_semi_axis - params.aortic_septal_offset)
+
+
+def test_build_is_deterministic():
+    """Two builds give the same nodes and triangles (gmsh only, on rank 0)."""
+    if comm.rank != 0:
+        return
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        meshes = []
+        for _ in range(2):
+            gmsh.clear()
+            mitral_2d.build(PARAMS, 0)
+            node_tags, coordinates, _ = gmsh.model.mesh.getNodes()
+            _, _, triangle_nodes = gmsh.model.mesh.getElements(2)
+            meshes.append((node_tags, coordinates, np.concatenate(triangle_nodes)))
+    finally:
+        gmsh.finalize()
+    for first, second in zip(*meshes, strict=True):
+        np.testing.assert_array_equal(first, second)
+
+
+@pytest.mark.parametrize("invalid", [
+    {"leaflet_length": 0.015},  # too short to reach the valve's centre line
+    {"mitral_annulus_diameter": 0.034},  # annulus and aorta do not fit on the base
+    {"contact_gap": 0.001},  # the void as wide as the leaflet is thick
+    {"leaflet_bend_radius": 0.0004},  # the ventricular face would fold over itself in the bend
+    {"leaflet_length": 0.06},  # the tips would reach down towards the apex
+    {"size_contact": 0.0},
+])
+def test_invalid_parameters_are_rejected(invalid):
+    with pytest.raises(ValueError):
+        Parameters(**invalid)

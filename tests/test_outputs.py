@@ -1,0 +1,32 @@
+"""Outputs: the XDMF time series and the CSV are complete and readable by independent tools (h5py, csv)."""
+import csv
+
+import h5py
+import numpy as np
+from mpi4py import MPI
+
+from conftest import run_scene
+
+
+def test_xdmf_and_csv_hold_the_fields_and_steps(shared_tmp):
+    out = shared_tmp / "cfd1"
+    simulation = run_scene("turek_hron_cfd1", ["mesh.parameters={size_far: 0.08, size_cylinder: 0.01, size_flag: 0.016}"],
+                           output_dir=out)
+    MPI.COMM_WORLD.Barrier()
+    if MPI.COMM_WORLD.rank != 0:
+        return
+    with h5py.File(out / "fluid.h5", "r") as h5:
+        assert set(h5["Function"].keys()) == {"velocity", "pressure"}
+        nodes = h5["Mesh/mesh/geometry"].shape[0]
+        velocity = h5["Function/velocity"]
+        assert list(velocity.keys()) == ["0"]  # the steady solution, written at t = 0
+        u = velocity["0"][:]
+        assert u.shape[0] == nodes
+        # inflow maximum 1.5 U = 0.3 m/s; the flow accelerates beside the cylinder but stays bounded
+        assert 0.3 <= np.max(np.linalg.norm(u, axis=1)) < 0.6
+    assert (out / "fluid.xdmf").read_text().count("<Attribute") == 2
+    with open(out / "quantities.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 1
+    assert np.isclose(float(rows[0]["drag"]), simulation.records[0].quantities["drag"], rtol=1e-14)
+    assert int(rows[0]["newton_iterations"]) >= 1
