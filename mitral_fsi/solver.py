@@ -31,6 +31,10 @@ DEFAULT_PETSC_OPTIONS: dict[str, object] = {
     "mat_mumps_icntl_14": 100,
 }
 
+STAGNATION_REDUCTION = 1e-4  # see NonlinearSolver._convergence_test
+STAGNATION_ITERATIONS = 3
+DIVERGENCE_FACTOR = 1e4      # |F| > 1e4 |F_0|: diverged (PETSc's default divtol)
+
 _REASONS = {v: k for k, v in PETSc.SNES.ConvergedReason.__dict__.items() if isinstance(v, int)}
 
 
@@ -52,10 +56,11 @@ class SolveReport:
     iterations: int
     residual_norms: list[float] = field(default_factory=list)
     wall_time: float = 0.0
+    at_roundoff: bool = False  # converged on the round-off floor of the residual, not on rtol/atol/stol
 
     @property
     def reason_name(self) -> str:
-        return reason_name(self.reason)
+        return "CONVERGED_ROUNDOFF" if self.at_roundoff else reason_name(self.reason)
 
     @property
     def final_residual(self) -> float:
@@ -77,7 +82,46 @@ class NonlinearSolver:
             entity_maps=entity_maps, petsc_options_prefix=prefix, petsc_options=self.options)
         self.snes = self.problem.solver
         self._history: list[float] = []
+        self._at_roundoff = False
         self.snes.setMonitor(lambda snes, it, norm: self._history.append(float(norm)))
+        self.snes.setConvergenceTest(self._convergence_test)
+
+    def _convergence_test(self, snes, iteration, norms):
+        """PETSc's tests (atol, rtol, stol, max_it, divergence, NaN) plus one for round-off stagnation.
+
+        The residual has a round-off floor that rtol x |F_0| can lie below: the Green strain (F^T F - I)/2
+        loses ~eps of |F|^2 to cancellation whatever the displacement, so with a tiny dt (small |F_0|) or a
+        stiff material Newton stalls on it. A residual that has dropped by STAGNATION_REDUCTION or more and
+        then stops decreasing (less than a factor 2 over STAGNATION_ITERATIONS iterations) is at that floor:
+        it counts as converged and the report says CONVERGED_ROUNDOFF. A Newton that is still converging
+        (quadratically, or linearly faster than 2x per iteration) never meets this test."""
+        x_norm, step_norm, f_norm = norms
+        rtol, atol, stol, max_it = snes.getTolerances()
+        reasons = PETSc.SNES.ConvergedReason
+        if f_norm != f_norm or f_norm == float("inf"):
+            return reasons.DIVERGED_FNORM_NAN
+        if iteration == 0:
+            self._norms = [f_norm]
+            self._at_roundoff = False
+            return reasons.CONVERGED_FNORM_ABS if f_norm <= atol else reasons.ITERATING
+        self._norms.append(f_norm)
+        initial = self._norms[0]
+        if f_norm <= atol:
+            return reasons.CONVERGED_FNORM_ABS
+        if f_norm <= rtol * initial:
+            return reasons.CONVERGED_FNORM_RELATIVE
+        if step_norm <= stol * x_norm:
+            return reasons.CONVERGED_SNORM_RELATIVE
+        recent = self._norms[-(STAGNATION_ITERATIONS + 1):]
+        if (len(recent) == STAGNATION_ITERATIONS + 1 and max(recent) <= STAGNATION_REDUCTION * initial
+                and recent[0] < 2.0 * min(recent)):
+            self._at_roundoff = True
+            return reasons.CONVERGED_FNORM_ABS
+        if iteration >= max_it:
+            return reasons.DIVERGED_MAX_IT
+        if f_norm > DIVERGENCE_FACTOR * initial:
+            return reasons.DIVERGED_DTOL
+        return reasons.ITERATING
 
     def solve(self) -> SolveReport:
         self._history = []
@@ -90,4 +134,4 @@ class NonlinearSolver:
         reason = self.snes.getConvergedReason()
         finite = all(h == h and abs(h) != float("inf") for h in self._history)
         return SolveReport(reason > 0 and finite, reason, self.snes.getIterationNumber(), list(self._history),
-                           time.perf_counter() - start)
+                           time.perf_counter() - start, self._at_roundoff)
