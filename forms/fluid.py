@@ -1,42 +1,65 @@
 """Incompressible Newtonian fluid: the Navier-Stokes residual for Taylor-Hood (P2-P1) elements.
 
-Written in the fixed (Eulerian) frame; the convective velocity is an argument, so the ALE form later passes
-``u - w_dot`` (fluid velocity relative to the mesh) without touching this module's structure.
+On a fixed mesh the forms are the Eulerian ones. On a moving (ALE) mesh they are pulled back to the
+reference configuration of the fluid mesh with the mesh map x = X + w: gradients become grad(u) F^-1,
+volumes get J = det F, with F = I + grad w. The reference form is chosen over re-integrating on the moved
+mesh because the whole monolithic system then lives on one fixed parent mesh (one set of sub-meshes and
+entity maps for the run), and the mesh motion w is an unknown of the same Newton solve: its linearisation
+(shape derivative) comes out of UFL exactly. ``mesh_displacement=None`` gives the Eulerian form.
 """
 import ufl
 
 
-def strain_rate(u):
-    """sym(grad u)."""
-    return ufl.sym(ufl.grad(u))
+def _mesh_map(u, mesh_displacement):
+    """(J, F^-1) of the mesh map, (1, I) on a fixed mesh."""
+    if mesh_displacement is None:
+        return 1.0, ufl.Identity(len(u))
+    F = ufl.Identity(len(u)) + ufl.grad(mesh_displacement)
+    return ufl.det(F), ufl.inv(F)
 
 
-def cauchy_stress(u, p, mu):
-    """The full Newtonian stress sigma = -p I + 2 mu sym(grad u) (not the Laplace form: the traction on
+def spatial_velocity_gradient(u, mesh_displacement=None):
+    """grad_x u = grad(u) F^-1 (grad u on a fixed mesh)."""
+    return ufl.grad(u) * _mesh_map(u, mesh_displacement)[1]
+
+
+def strain_rate(u, mesh_displacement=None):
+    """sym(grad_x u)."""
+    return ufl.sym(spatial_velocity_gradient(u, mesh_displacement))
+
+
+def cauchy_stress(u, p, mu, mesh_displacement=None):
+    """The full Newtonian stress sigma = -p I + 2 mu sym(grad_x u) (not the Laplace form: the traction on
     boundaries and interfaces must be the physical one)."""
-    return -p * ufl.Identity(len(u)) + 2.0 * mu * strain_rate(u)
+    return -p * ufl.Identity(len(u)) + 2.0 * mu * strain_rate(u, mesh_displacement)
 
 
-def momentum_residual(u, p, v, rho, mu, dx, velocity_rate=None, convective_velocity=None, body_force=None):
-    """Weak momentum balance tested with v, without boundary terms:
+def momentum_residual(u, p, v, rho, mu, dx, velocity_rate=None, convective_velocity=None, body_force=None,
+                      mesh_displacement=None):
+    """Weak momentum balance tested with v, without boundary terms, on the reference configuration:
 
-        int rho (du/dt + grad(u) c) . v + sigma(u, p) : sym(grad v) - rho f . v  dx,
+        int J [rho (du/dt + grad_x(u) c) . v + sigma(u, p) : grad_x(v) - rho f . v]  dX,
 
-    with c the convective velocity (u itself when None). ``velocity_rate`` is the time-discrete du/dt (None:
-    steady). Kept apart from the continuity equation because the fluid force on a body is this residual
-    evaluated with a test function that is a unit vector on the body."""
+    with c the convective velocity (u itself when None; u - w_dot on a moving mesh), du/dt the time-discrete
+    rate at fixed reference point (``velocity_rate``; None: steady). Kept apart from the continuity equation
+    because the fluid force on a body is this residual evaluated with a test function that is a unit
+    vector on the body."""
+    J, F_inv = _mesh_map(u, mesh_displacement)
     c = u if convective_velocity is None else convective_velocity
-    residual = rho * ufl.inner(ufl.grad(u) * c, v) * dx + ufl.inner(cauchy_stress(u, p, mu), strain_rate(v)) * dx
+    grad_u = ufl.grad(u) * F_inv
+    sigma = cauchy_stress(u, p, mu, mesh_displacement)
+    residual = J * rho * ufl.inner(grad_u * c, v) * dx + J * ufl.inner(sigma, ufl.grad(v) * F_inv) * dx
     if velocity_rate is not None:
-        residual += rho * ufl.inner(velocity_rate, v) * dx
+        residual += J * rho * ufl.inner(velocity_rate, v) * dx
     if body_force is not None:
-        residual -= rho * ufl.inner(body_force, v) * dx
+        residual -= J * rho * ufl.inner(body_force, v) * dx
     return residual
 
 
-def continuity_residual(u, q, dx):
-    """-int q div u dx (sign chosen so the linearised system is symmetric in its saddle-point block)."""
-    return -q * ufl.div(u) * dx
+def continuity_residual(u, q, dx, mesh_displacement=None):
+    """-int J q div_x u dX (sign chosen so the linearised system is symmetric in its saddle-point block)."""
+    J, F_inv = _mesh_map(u, mesh_displacement)
+    return -J * q * ufl.tr(ufl.grad(u) * F_inv) * dx
 
 
 def pressure_traction(pressure, v, n, ds):

@@ -219,6 +219,30 @@ class SolidConfig:
 
 
 @dataclass(frozen=True)
+class MeshMotionConfig:
+    """ALE mesh motion of the fluid domain: the displacement w extends the moving boundaries' motion inward.
+
+    Fluid boundaries are fixed (w = 0) unless they are FSI interfaces (w = solid displacement) or listed in
+    ``boundary_conditions`` (a prescribed motion)."""
+
+    kind: Literal["harmonic", "elastic"] = "harmonic"
+    stiffening: Literal["inverse_cell_area", "none"] = field(
+        default="inverse_cell_area", metadata={"doc": "stiffness 1/|K|: small cells near the structure move rigidly"})
+    poisson_ratio: float = field(default=0.0, metadata=rng(gt=-1.0, lt=0.5, doc="elastic extension only"))
+    boundary_conditions: tuple[Clamped | PrescribedDisplacement, ...] = ()
+    min_jacobian: float = field(default=0.0, metadata=rng(ge=0.0, lt=1.0,
+                                                           doc="stop when min det(I + grad w) drops to this"))
+
+
+@dataclass(frozen=True)
+class CouplingConfig:
+    """Fluid-structure coupling by Lagrange multipliers on the named interfaces (facets between fluid and
+    solid cells): fluid velocity = solid velocity, mesh displacement = solid displacement."""
+
+    interfaces: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class NotYetSupported:
     """Physics the schema knows but this version cannot run: declaring it is an error, not silence."""
 
@@ -280,14 +304,15 @@ class PointValue:
     """A field component at a point of the reference configuration (e.g. the displacement of point A)."""
 
     name: str
-    field: Literal["velocity", "pressure", "displacement"]
+    field: Literal["velocity", "pressure", "displacement", "mesh_displacement"]
     point: tuple[float, float]
     component: Literal["x", "y", "scalar"] = "x"
     kind: Literal["point_value"] = "point_value"
 
 
 Quantity = FluidForce | PointValue
-OUTPUT_FIELDS = {"velocity": "fluid", "pressure": "fluid", "displacement": "solid"}
+OUTPUT_FIELDS = {"velocity": "fluid", "pressure": "fluid", "displacement": "solid",
+                 "mesh_displacement": "ale", "multipliers": "coupling"}
 
 
 @dataclass(frozen=True)
@@ -310,8 +335,8 @@ class Scene:
     description: str = ""
     fluid: FluidConfig | None = None
     solid: SolidConfig | None = None
-    ale: NotYetSupported | None = None
-    coupling: NotYetSupported | None = None
+    ale: MeshMotionConfig | None = None
+    coupling: CouplingConfig | None = None
     contact: NotYetSupported | None = None
     time: TimeConfig = TimeConfig()
     petsc: dict[str, float | int | str | bool | None] = field(default_factory=dict)
@@ -319,7 +344,7 @@ class Scene:
 
     @property
     def physics(self) -> tuple[str, ...]:
-        return tuple(p for p in ("fluid", "solid") if getattr(self, p) is not None)
+        return tuple(p for p in ("fluid", "solid", "ale", "coupling") if getattr(self, p) is not None)
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -348,9 +373,8 @@ def load_scene(path: str | Path, overrides: tuple[str, ...] = ()) -> Scene:
 
 
 def scene_from_data(data: dict) -> Scene:
-    for name in ("ale", "coupling", "contact"):
-        if data.get(name) is not None:
-            raise ConfigError(name, "is not yet supported by this version (supported physics: fluid, solid)")
+    if data.get("contact") is not None:
+        raise ConfigError("contact", "is not yet supported by this version (supported: fluid, solid, ale, coupling)")
     scene = from_mapping(Scene, data)
     check_scene(scene)
     return scene
@@ -372,7 +396,7 @@ def _check_names(names: tuple[str, ...], table: dict[str, int], path: str, what:
 
 def check_scene(scene: Scene) -> None:
     """Cross-section checks: names against the mesh builder's tags, outputs against present physics."""
-    if not scene.physics:
+    if scene.fluid is None and scene.solid is None:
         raise ConfigError("", "the scene has no physics: give a 'fluid' and/or a 'solid' section")
     builder = meshes.builder(scene.mesh.builder)
     cells, facets = builder.CELL_TAGS, builder.FACET_TAGS
@@ -385,9 +409,20 @@ def check_scene(scene: Scene) -> None:
             _check_name(m.domain, cells, f"solid.materials[{i}].domain", "cell tag")
         for i, bc in enumerate(scene.solid.boundary_conditions):
             _check_names(bc.boundaries, facets, f"solid.boundary_conditions[{i}].boundaries", "facet tag")
-    if scene.fluid is not None and scene.solid is not None:
-        raise ConfigError("solid", "fluid and solid together need the FSI coupling, which is not yet supported; "
-                          "give either a 'fluid' or a 'solid' section")
+    if scene.fluid is not None and scene.solid is not None and scene.coupling is None:
+        raise ConfigError("coupling", "a scene with fluid and solid needs a 'coupling' section naming the "
+                          "fluid-solid interfaces")
+    if scene.coupling is not None:
+        if scene.fluid is None or scene.solid is None:
+            raise ConfigError("coupling", "needs both a 'fluid' and a 'solid' section")
+        if scene.ale is None:
+            raise ConfigError("ale", "an FSI scene needs the mesh motion section 'ale' (the interface moves)")
+        _check_names(scene.coupling.interfaces, facets, "coupling.interfaces", "facet tag")
+    if scene.ale is not None:
+        if scene.fluid is None:
+            raise ConfigError("ale", "mesh motion moves the fluid mesh: it needs a 'fluid' section")
+        for i, bc in enumerate(scene.ale.boundary_conditions):
+            _check_names(bc.boundaries, facets, f"ale.boundary_conditions[{i}].boundaries", "facet tag")
     for i, name in enumerate(scene.output.fields):
         if OUTPUT_FIELDS[name] not in scene.physics:
             raise ConfigError(f"output.fields[{i}]", f"{name!r} needs the {OUTPUT_FIELDS[name]} physics, "

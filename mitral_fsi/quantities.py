@@ -27,7 +27,7 @@ class FluidForceEvaluator:
         moderate meshes by the P1 gradients on the boundary; reported for comparison.
     """
 
-    def __init__(self, quantity: FluidForce, fluid):
+    def __init__(self, quantity: FluidForce, fluid, entity_maps=None, coupling=None):
         comm = fluid.domain.mesh.comm
         self.comm = comm
         self.names = (quantity.name, f"{quantity.name}_surface")
@@ -43,10 +43,20 @@ class FluidForceEvaluator:
             values[fem.locate_dofs_topological(fluid.V, 1, np.setdiff1d(f, facets)), :] = 0.0
         psi.x.scatter_forward()
         test = ufl.TestFunction(fluid.V)
-        self._consistent = fem.form(-ufl.replace(fluid.momentum, {test: psi}))
-        ids = tuple(fluid.domain.facet_ids[b] for b in quantity.boundaries)
+        self._consistent = fem.form(-ufl.replace(fluid.momentum, {test: psi}), entity_maps=entity_maps)
+        # the surface integral: boundaries of the fluid mesh by ds, FSI interfaces (interior facets of the
+        # parent mesh in a coupled scene) by the coupling's oriented dS, fluid side
+        interfaces = set(coupling.names) if coupling else set()
         e_i = ufl.unit_vector(i, 2)
-        self._surface = fem.form(-ufl.inner(fluid.stress() * fluid.normal, e_i) * fluid.ds(ids))
+        traction = ufl.inner(fluid.stress() * fluid.normal, e_i)
+        ids = tuple(fluid.domain.facet_ids[b] for b in quantity.boundaries if b not in interfaces)
+        surface = -traction * fluid.ds(ids) if ids else 0
+        if interfaces & set(quantity.boundaries):
+            if not interfaces <= set(quantity.boundaries):
+                raise ConfigError("output.quantities", f"force {quantity.name!r}: name all coupling interfaces "
+                                  f"{sorted(interfaces)} or none of them")
+            surface = surface - traction(coupling.FLUID_SIDE) * coupling.dS
+        self._surface = fem.form(surface, entity_maps=entity_maps)
 
     def __call__(self) -> dict[str, float]:
         values = [self.comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM) for f in (self._consistent, self._surface)]
@@ -78,12 +88,14 @@ class PointValueEvaluator:
         return {self.names[0]: self.comm.bcast(value, root=self.owner)}
 
 
-def build_evaluators(scene: Scene, physics_by_name: dict) -> list:
+def build_evaluators(scene: Scene, physics_by_name: dict, integration, coupling=None) -> list:
     evaluators = []
+    entity_maps = integration.entity_maps or None
     for i, q in enumerate(scene.output.quantities):
         if isinstance(q, FluidForce):
-            evaluators.append(FluidForceEvaluator(q, physics_by_name["fluid"]))
+            evaluators.append(FluidForceEvaluator(q, physics_by_name["fluid"], entity_maps, coupling))
         elif isinstance(q, PointValue):
-            owner = physics_by_name["fluid" if q.field in ("velocity", "pressure") else "solid"]
+            owner = physics_by_name[{"velocity": "fluid", "pressure": "fluid", "displacement": "solid",
+                                     "mesh_displacement": "ale"}[q.field]]
             evaluators.append(PointValueEvaluator(q, owner.field(q.field), f"output.quantities[{i}]"))
     return evaluators

@@ -18,7 +18,12 @@ import numpy as np
 from .config import Scene, as_plain_data
 from .domain import build_parent_mesh, extract_subdomain
 from .output import FieldWriter, QuantityTable
+from dolfinx.fem.forms import derivative_block
+
+from .coupling import FSICoupling
+from .integration import Integration
 from .physics.fluid import FluidPhysics
+from .physics.mesh_motion import MeshMotionPhysics
 from .physics.solid import SolidPhysics
 from .quantities import build_evaluators
 from .solver import NonlinearSolver, SolveReport
@@ -75,28 +80,53 @@ class Simulation:
 
         start = time.perf_counter()
         self.parent = build_parent_mesh(scene.mesh, comm)
-        transient = scene.time.mode == "transient"
+        fluid_domain = extract_subdomain(self.parent, (scene.fluid.domain,)) if scene.fluid else None
+        solid_domain = extract_subdomain(self.parent, tuple(m.domain for m in scene.solid.materials)) \
+            if scene.solid else None
+        # ALE forms are rational in w: fix their quadrature degree (2 x the velocity degree, exact for the
+        # polynomial parts); fixed-mesh forms keep FFCx's estimate.
+        degree = 2 * scene.fluid.velocity_degree if scene.ale else None
+        if scene.coupling:  # every form on the parent mesh, sub-mesh unknowns through entity maps
+            entity_maps = [fluid_domain.parent_cells, solid_domain.parent_cells]
+            self.integration = Integration.on(self.parent, entity_maps, degree)
+        else:
+            self.integration = Integration.on(fluid_domain or solid_domain, (), degree)
+        self.integrator = None
+        if scene.time.mode == "transient":
+            self.integrator = BDF(self.integration.mesh, {"bdf1": 1, "bdf2": 2}[scene.time.scheme], scene.time.dt)
+
         self.physics = []
-        if scene.fluid is not None:
-            domain = extract_subdomain(self.parent, (scene.fluid.domain,))
-            self.physics.append(FluidPhysics(scene, domain, self._integrator(domain.mesh) if transient else None))
-        if scene.solid is not None:
-            domain = extract_subdomain(self.parent, tuple(m.domain for m in scene.solid.materials))
-            self.physics.append(SolidPhysics(scene, domain, self._integrator(domain.mesh) if transient else None))
+        self.mesh_motion = None
+        if scene.ale:
+            self.mesh_motion = MeshMotionPhysics(scene, fluid_domain, self.integration, self.integrator)
+        if scene.fluid:
+            self.physics.append(FluidPhysics(scene, fluid_domain, self.integration, self.integrator, self.mesh_motion))
+        if self.mesh_motion:
+            self.physics.append(self.mesh_motion)
+        if scene.solid:
+            self.physics.append(SolidPhysics(scene, solid_domain, self.integration, self.integrator))
         self.by_name = {p.name: p for p in self.physics}
-        self.integrators = [p.integrator for p in self.physics if p.integrator is not None]
+        self.coupling = None
+        if scene.coupling:
+            self.coupling = FSICoupling(scene, self.parent, self.by_name["fluid"], self.mesh_motion,
+                                        self.by_name["solid"], degree)
+            self.integration.entity_maps.append(self.coupling.cell_map)
+            self.physics.append(self.coupling)
+            self.by_name["coupling"] = self.coupling
 
         residuals = [r for p in self.physics for r in p.residuals]
         unknowns = [u for p in self.physics for u in p.unknowns]
         bcs = [bc for p in self.physics for bc in p.bcs]
-        self.solver = NonlinearSolver(residuals, unknowns, bcs, scene.petsc)
-        self.evaluators = build_evaluators(scene, self.by_name)
+        jacobian = None
+        if self.coupling:
+            jacobian = derivative_block(residuals, unknowns)
+            for k, block in self.coupling.jacobian_overrides(unknowns).items():
+                jacobian[k][k] = block
+        self.solver = NonlinearSolver(residuals, unknowns, bcs, scene.petsc, jacobian=jacobian,
+                                      entity_maps=self.integration.entity_maps or None)
+        self.evaluators = build_evaluators(scene, self.by_name, self.integration, self.coupling)
         self.setup_time = time.perf_counter() - start
         self.records: list[StepRecord] = []
-
-    def _integrator(self, msh) -> BDF:
-        t = self.scene.time
-        return BDF(msh, {"bdf1": 1, "bdf2": 2}[t.scheme], t.dt)
 
     # ---------------------------------------------------------------------------------------------------
     def summary(self) -> str:
@@ -127,10 +157,20 @@ class Simulation:
         for p in self.physics:
             p.update_loads(t, load_factor)
 
-    def _quantities(self) -> dict[str, float]:
+    def _quantities(self, t: float) -> dict[str, float]:
         values: dict[str, float] = {}
         for evaluator in self.evaluators:
             values.update(evaluator())
+        if self.mesh_motion:
+            jacobian, where = self.mesh_motion.min_jacobian()
+            values["min_mesh_jacobian"] = jacobian
+            if jacobian <= self.scene.ale.min_jacobian:
+                raise SimulationError(
+                    f"t = {t:.6g} s: the fluid mesh is {'inverted' if jacobian <= 0 else 'too distorted'}: "
+                    f"min det(I + grad w) = {jacobian:.3e} <= ale.min_jacobian = {self.scene.ale.min_jacobian:g} "
+                    f"in the cell at reference position ({where[0]:.4g}, {where[1]:.4g}) m")
+        if self.coupling:
+            values.update(self.coupling.extremes())
         return values
 
     def _check_finite(self, t: float) -> None:
@@ -148,11 +188,15 @@ class Simulation:
             (self.output_dir / "scene.json").write_text(json.dumps(as_plain_data(self.scene), indent=1))
         writers = []
         for p in self.physics:
-            functions = [p.field(f) for f in out.fields if f in p.dofs()]
+            functions = [p.field(f) for f in out.fields if f in p.output_fields]
             if functions:
                 writers.append(FieldWriter(self.output_dir, p.name, functions))
         columns = ["step", "time", "dt", "newton_iterations", "residual", "wall_time"]
         columns += [n for e in self.evaluators for n in e.names]
+        if self.mesh_motion:
+            columns.append("min_mesh_jacobian")
+        if self.coupling:
+            columns += [f"lambda_{a}_{m}" for a in "xy" for m in ("min", "max")]
         table = QuantityTable(self.output_dir / "quantities.csv", columns, self.comm)
         try:
             if self.scene.time.mode == "steady":
@@ -167,7 +211,7 @@ class Simulation:
 
     def _record(self, step, t, dt, report: SolveReport, iterations, wall, writers, table) -> None:
         self._check_finite(t)
-        record = StepRecord(step, t, dt, iterations, report.final_residual, wall, self._quantities())
+        record = StepRecord(step, t, dt, iterations, report.final_residual, wall, self._quantities(t))
         self.records.append(record)
         table.append(record.row())
         if step % self.scene.output.every == 0 or t >= self.scene.time.end:
@@ -214,8 +258,7 @@ class Simulation:
             dt = min(times.dt, times.end - t)
             saved = self._state()
             for attempt in range(times.max_retries + 1):
-                for integrator in self.integrators:
-                    integrator.begin_step(dt)
+                self.integrator.begin_step(dt)
                 self._update_loads(t + dt, 1.0)
                 report = self.solver.solve()
                 if report.converged:
@@ -231,8 +274,7 @@ class Simulation:
                     f"{['%.2e' % r for r in report.residual_norms]}")
             for p in self.physics:
                 p.accept_step()
-            for integrator in self.integrators:
-                integrator.accept()
+            self.integrator.accept()
             t += dt
             step_number += 1
             self._record(step_number, t, dt, report, report.iterations, report.wall_time, writers, table)

@@ -1,4 +1,8 @@
-"""Incompressible Newtonian fluid on its sub-mesh: Taylor-Hood velocity/pressure, boundary conditions by tag."""
+"""Incompressible Newtonian fluid on its sub-mesh: Taylor-Hood velocity/pressure, boundary conditions by tag.
+
+With a mesh motion the forms are the ALE ones on the reference configuration (see forms/fluid.py); the
+boundaries that carry natural conditions (pressure, do-nothing) are fixed by the mesh motion, so their
+reference normal is the current one."""
 from __future__ import annotations
 
 import numpy as np
@@ -11,13 +15,16 @@ from mitral_fsi.forms.fluid import cauchy_stress, continuity_residual, momentum_
 from ..boundary_data import ScaledProfile
 from ..config import ConstantInTime, NoSlip, PressureTraction, Scene, VelocityInlet
 from ..domain import SubDomain
+from ..integration import Integration
 from ..time_integration import BDF
 
 
 class FluidPhysics:
     name = "fluid"
+    output_fields = ("velocity", "pressure")
 
-    def __init__(self, scene: Scene, domain: SubDomain, integrator: BDF | None):
+    def __init__(self, scene: Scene, domain: SubDomain, integration: Integration, integrator: BDF | None,
+                 mesh_motion=None):
         config = scene.fluid
         self.domain = domain
         msh = domain.mesh
@@ -29,16 +36,20 @@ class FluidPhysics:
         self.unknowns = [self.velocity, self.pressure]
         u, p = self.velocity, self.pressure
         v, q = ufl.TestFunction(self.V), ufl.TestFunction(self.Q)
-        self.rho = fem.Constant(msh, PETSc.ScalarType(config.density))
-        self.mu = fem.Constant(msh, PETSc.ScalarType(config.viscosity))
-        self.dx = ufl.Measure("dx", domain=msh)
-        self.ds = ufl.Measure("ds", domain=msh, subdomain_data=domain.facet_tags)
-        self.normal = ufl.FacetNormal(msh)
+        self.integration = integration
+        self.rho = fem.Constant(integration.mesh, PETSc.ScalarType(config.density))
+        self.mu = fem.Constant(integration.mesh, PETSc.ScalarType(config.viscosity))
+        self.dx = integration.dx(domain.cell_ids[config.domain])
+        self.ds = integration.ds
+        self.normal = ufl.FacetNormal(integration.mesh)
 
         self.integrator = integrator
         self.history = [fem.Function(self.V) for _ in range(2)] if integrator else []
         rate = integrator.rate(u, self.history) if integrator else None
-        self.momentum = momentum_residual(u, p, v, self.rho, self.mu, self.dx, velocity_rate=rate)
+        self.mesh_displacement = mesh_motion.displacement if mesh_motion else None
+        convective = u - mesh_motion.velocity if (mesh_motion and mesh_motion.velocity is not None) else None
+        self.momentum = momentum_residual(u, p, v, self.rho, self.mu, self.dx, velocity_rate=rate,
+                                          convective_velocity=convective, mesh_displacement=self.mesh_displacement)
         momentum = self.momentum
         self.loads: list[ScaledProfile] = []
         self.bcs: list[fem.DirichletBC] = []
@@ -58,7 +69,7 @@ class FluidPhysics:
                 ids = tuple(domain.facet_ids[b] for b in bc.boundaries)
                 momentum = momentum - pressure_traction(data.function, v, self.normal, self.ds(ids))
             self.loads.append(data)
-        self.residuals = [momentum, continuity_residual(u, q, self.dx)]
+        self.residuals = [momentum, continuity_residual(u, q, self.dx, self.mesh_displacement)]
 
     # -- time stepping -----------------------------------------------------------------------------------
     def update_loads(self, t: float, load_factor: float) -> None:
@@ -84,7 +95,7 @@ class FluidPhysics:
 
     # -- outputs -----------------------------------------------------------------------------------------
     def stress(self):
-        return cauchy_stress(self.velocity, self.pressure, self.mu)
+        return cauchy_stress(self.velocity, self.pressure, self.mu, self.mesh_displacement)
 
     def dofs(self) -> dict[str, int]:
         return {"velocity": _global_dofs(self.V), "pressure": _global_dofs(self.Q)}

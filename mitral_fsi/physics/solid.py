@@ -17,13 +17,15 @@ from mitral_fsi.forms.solid import dead_traction, solid_residual
 from ..boundary_data import ScaledProfile
 from ..config import Clamped, ConstantInTime, PrescribedDisplacement, Scene, SurfaceTraction
 from ..domain import SubDomain
+from ..integration import Integration
 from ..time_integration import BDF
 
 
 class SolidPhysics:
     name = "solid"
+    output_fields = ("displacement",)
 
-    def __init__(self, scene: Scene, domain: SubDomain, integrator: BDF | None):
+    def __init__(self, scene: Scene, domain: SubDomain, integration: Integration, integrator: BDF | None):
         config = scene.solid
         self.domain = domain
         msh = domain.mesh
@@ -32,26 +34,28 @@ class SolidPhysics:
         self.displacement = fem.Function(self.V, name="displacement")
         self.unknowns = [self.displacement]
         d, eta = self.displacement, ufl.TestFunction(self.V)
-        self.dx = ufl.Measure("dx", domain=msh, subdomain_data=domain.cell_tags)
-        self.ds = ufl.Measure("ds", domain=msh, subdomain_data=domain.facet_tags)
+        self.dx, self.ds = integration.dx, integration.ds
         self._gravity = np.array(config.gravity, dtype=float)
-        self.gravity = fem.Constant(msh, PETSc.ScalarType((0.0, 0.0)))
+        self.gravity = fem.Constant(integration.mesh, PETSc.ScalarType((0.0, 0.0)))
 
         self.integrator = integrator
         self.displacement_history = [fem.Function(self.V) for _ in range(2)] if integrator else []
         self.velocity_history = [fem.Function(self.V) for _ in range(2)] if integrator else []
         self.velocity = fem.Function(self.V, name="solid_velocity")  # of the last accepted step
         acceleration = None
+        # the velocity of the solid as a UFL expression of d (zero in a static scene): the FSI coupling
+        # constrains the fluid velocity on the interface to it
+        self.velocity_expression = ufl.as_vector((0.0, 0.0))
         if integrator:
-            velocity = integrator.rate(d, self.displacement_history)
-            acceleration = integrator.rate(velocity, self.velocity_history)
+            self.velocity_expression = integrator.rate(d, self.displacement_history)
+            acceleration = integrator.rate(self.velocity_expression, self.velocity_history)
 
         residual = 0
         self.materials = {}
         for material in config.materials:
-            law = SaintVenantKirchhoff(fem.Constant(msh, PETSc.ScalarType(material.lame_lambda)),
-                                       fem.Constant(msh, PETSc.ScalarType(material.shear_modulus)))
-            rho = fem.Constant(msh, PETSc.ScalarType(material.density))
+            constant = lambda value: fem.Constant(integration.mesh, PETSc.ScalarType(value))  # noqa: E731
+            law = SaintVenantKirchhoff(constant(material.lame_lambda), constant(material.shear_modulus))
+            rho = constant(material.density)
             self.materials[material.domain] = (law, rho)
             residual += solid_residual(d, eta, law, rho, self.dx(domain.cell_ids[material.domain]),
                                        acceleration=acceleration, body_acceleration=self.gravity)
