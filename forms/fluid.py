@@ -66,3 +66,18 @@ def pressure_traction(pressure, v, n, ds):
     """The work of a normal traction -p n on a boundary (move to the residual with a minus sign):
     a prescribed pressure at an inlet or outlet in the do-nothing sense of the full stress."""
     return -pressure * ufl.inner(n, v) * ds
+
+
+def streamline_diffusion(u, v, rho, convective_velocity, cell_size, tuning, dx, mesh_displacement=None):
+    """Artificial diffusion along the convective velocity c (the seed's anisotropic streamline diffusion):
+
+        int J rho tuning h / (2 |c|) (grad_x(u) c) . (grad_x(v) c) dX,
+
+    i.e. a diffusivity tuning * h |c| / 2 acting only along c. |c| is regularised by 1e-12 m^2/s^2 under the
+    square root so the term and its derivative stay finite where the fluid is at rest."""
+    J, F_inv = _mesh_map(u, mesh_displacement)
+    c = convective_velocity
+    speed = ufl.sqrt(ufl.inner(c, c) + 1e-12)
+    along_u = ufl.grad(u) * F_inv * c
+    along_v = ufl.grad(v) * F_inv * c
+    return J * rho * tuning * cell_size / (2.0 * speed) * ufl.inner(along_u, along_v) * dx

@@ -168,6 +168,16 @@ SolidBC = Clamped | PrescribedDisplacement | SurfaceTraction
 # Physics
 # ----------------------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
+class StreamlineDiffusion:
+    """Artificial diffusion along the streamlines, delta * h |c| / 2 * (c.grad u).(c.grad v) / |c|^2: the
+    seed's "anisotropic streamline diffusion" (COMSOL 3.3). Not consistent (an O(h) modification of the
+    equations): it keeps the Galerkin solution free of wiggles where the cell Reynolds number is large."""
+
+    kind: Literal["streamline_diffusion"] = "streamline_diffusion"
+    tuning: float = field(default=0.25, metadata=rng(gt=0, le=2.0, doc="delta; COMSOL's default is 0.25"))
+
+
+@dataclass(frozen=True)
 class FluidConfig:
     """Incompressible Newtonian fluid, Taylor-Hood P2-P1."""
 
@@ -176,6 +186,7 @@ class FluidConfig:
     boundary_conditions: tuple[FluidBC, ...] = ()
     domain: str = "fluid"
     velocity_degree: int = field(default=2, metadata=rng(ge=2, le=3, doc="pressure is one degree lower"))
+    stabilization: StreamlineDiffusion | None = None
 
 
 @dataclass(frozen=True)

@@ -495,3 +495,24 @@ def test_navier_stokes_jacobian_matches_finite_differences():
     relative_difference, remainders = check_jacobian_against_finite_differences(residual, w, step=1e-7)
     assert relative_difference < 1e-6, relative_difference
     assert remainders[0] / remainders[1] > 3.5, remainders
+
+
+def test_streamline_diffusion_acts_along_the_flow_only():
+    """For u = (x, -y): (u.grad)u = (x, y), so int rho d h/(2|u|) |(u.grad)u|^2 = rho d h/2 int sqrt(x^2+y^2)
+    over the unit square (= rho d h/2 (sqrt 2 + asinh 1)/3); a flow along its own streamlines without
+    change (u = (1, 0)) gets no diffusion at all."""
+    n = 8
+    msh = mesh.create_unit_square(comm, n, n, diagonal=mesh.DiagonalType.crossed)
+    V = fem.functionspace(msh, ("Lagrange", 2, (2,)))
+    u = fem.Function(V)
+    u.interpolate(lambda x: np.vstack((x[0], -x[1])))
+    rho, tuning = 2.0, 0.25
+    h = ufl.CellDiameter(msh)
+    dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": 8})
+    form = fluid.streamline_diffusion(u, u, rho, u, h, tuning, dx)
+    value = comm.allreduce(fem.assemble_scalar(fem.form(form)), op=MPI.SUM)
+    cell_size = 1.0 / n  # crossed diagonals: every triangle's longest edge (its CellDiameter) is a cell side
+    exact = rho * tuning * cell_size / 2.0 * (math.sqrt(2.0) + math.asinh(1.0)) / 3.0
+    assert value == pytest.approx(exact, rel=2e-3)  # the quadrature of sqrt near the corner (0, 0)
+    u.interpolate(lambda x: np.vstack((np.ones_like(x[0]), np.zeros_like(x[0]))))
+    assert abs(comm.allreduce(fem.assemble_scalar(fem.form(form)), op=MPI.SUM)) < 1e-14

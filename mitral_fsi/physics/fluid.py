@@ -11,7 +11,8 @@ import ufl
 from petsc4py import PETSc
 from dolfinx import fem
 
-from mitral_fsi.forms.fluid import cauchy_stress, continuity_residual, momentum_residual, pressure_traction
+from mitral_fsi.forms.fluid import (cauchy_stress, continuity_residual, momentum_residual, pressure_traction,
+                                    streamline_diffusion)
 from ..boundary_data import ScaledProfile
 from ..config import ConstantInTime, NoSlip, PressureTraction, Scene, VelocityInlet
 from ..domain import SubDomain
@@ -50,6 +51,11 @@ class FluidPhysics:
         convective = u - mesh_motion.velocity if (mesh_motion and mesh_motion.velocity is not None) else None
         self.momentum = momentum_residual(u, p, v, self.rho, self.mu, self.dx, velocity_rate=rate,
                                           convective_velocity=convective, mesh_displacement=self.mesh_displacement)
+        if config.stabilization is not None:
+            # part of the momentum residual, so the consistent force and the multiplier include it too
+            self.momentum += streamline_diffusion(u, v, self.rho, u if convective is None else convective,
+                                                  ufl.CellDiameter(integration.mesh), config.stabilization.tuning,
+                                                  self.dx, self.mesh_displacement)
         momentum = self.momentum
         self.loads: list[ScaledProfile] = []
         self.bcs: list[fem.DirichletBC] = []

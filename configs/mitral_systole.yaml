@@ -1,0 +1,48 @@
+# The seed model (Espino, Shepherd & Hukins): the 2D mitral valve closed in systole, monolithic ALE FSI.
+# Parameters: the paper's Table 1 and section 2.3. Geometry: meshes/mitral_2d.py (adult anatomy, sources there).
+# WORK IN PROGRESS. Leaflet-leaflet contact (the paper's contact boundaries) is not in yet: this scene runs
+# the FSI without it (the contact faces are traction free). Measured at refinement 0 (10247 dofs, ~0.3 s per
+# step): with streamline diffusion it reaches t = 0.234 s (peak velocity 2.5-3.5 m/s from t = 0.12 s), then
+# the fluid mesh distorts (min det(I + grad w) 0.3) and Newton diverges after 4 halvings of dt; the run stops
+# with that reason. Without stabilization it stops at t = 0.06 s.
+name: mitral_systole
+description: mitral valve in systole, apex pressure and aortic outflow ramps, monolithic ALE FSI
+mesh:
+  builder: mitral_2d
+  refinement: 0                 # ~1190 triangles, close to the seed's 1150 (Table 2)
+fluid:
+  density: 1060.0               # kg/m^3, blood (Table 1)
+  viscosity: 5.0e-3             # Pa s, blood as a Newtonian fluid (Table 1)
+  stabilization:                # the seed's anisotropic streamline diffusion: cell Reynolds numbers ~ 100s
+    kind: streamline_diffusion
+    tuning: 0.25
+  boundary_conditions:
+    - kind: pressure            # apex: P = 16 kPa t / T + 100 Pa, T = 0.3 s (equation 1)
+      boundaries: [apex_inlet]
+      value: 1.0
+      time_function: {kind: linear_ramp, a: 16000.0, T: 0.3, b: 100.0}
+    - kind: velocity            # aortic outflow v = 1.5 m/s t / T along +y (equation 2)
+      boundaries: [aortic_outlet]
+      value: [0.0, 1.0]
+      time_function: {kind: linear_ramp, a: 1.5, T: 0.3, b: 0.0}
+    - kind: no_slip             # listed last: the outlet's corner nodes on the wall are no-slip
+      boundaries: [ventricle_wall, coaptation_seal, tip_anterior, tip_posterior]
+solid:
+  materials:
+    - {kind: saint_venant_kirchhoff, domain: anterior_leaflet, density: 1060.0, youngs_modulus: 5.0e6, poisson_ratio: 0.33}
+    - {kind: saint_venant_kirchhoff, domain: posterior_leaflet, density: 1060.0, youngs_modulus: 2.0e6, poisson_ratio: 0.33}
+  boundary_conditions:
+    - kind: clamped             # annular edges and leaflet tips (marginal chordae) restrained (section 2.3)
+      boundaries: [annulus_anterior, annulus_posterior, tip_anterior, tip_posterior]
+ale:
+  kind: harmonic
+  stiffening: inverse_cell_area
+coupling:
+  interfaces: [fsi_anterior, fsi_posterior]
+time:
+  mode: transient
+  scheme: bdf2
+  dt: 0.005                     # s
+  end: 0.3                      # s (T)
+output:
+  fields: [velocity, pressure, displacement, mesh_displacement, multipliers]
