@@ -516,3 +516,32 @@ def test_streamline_diffusion_acts_along_the_flow_only():
     assert value == pytest.approx(exact, rel=2e-3)  # the quadrature of sqrt near the corner (0, 0)
     u.interpolate(lambda x: np.vstack((np.ones_like(x[0]), np.zeros_like(x[0]))))
     assert abs(comm.allreduce(fem.assemble_scalar(fem.form(form)), op=MPI.SUM)) < 1e-14
+
+
+def test_postprocessing_stress_strain_and_vorticity_match_hand_values():
+    """Homogeneous stretch F = diag(1.1, 1): E_x = 0.105, sigma from S = lambda tr E I + 2 mu E pushed
+    forward (J = 1.1), sigma_z = lambda tr E / J, von Mises of the 3D state; rigid rotation u = (-y, x):
+    vorticity 2; cell Reynolds number rho |u| h / mu."""
+    from mitral_fsi.forms import postprocessing
+    msh = mesh.create_unit_square(comm, 2, 2)
+    V = fem.functionspace(msh, ("Lagrange", 1, (2,)))
+    d = fem.Function(V)
+    d.interpolate(lambda x: np.vstack((0.1 * x[0], 0.0 * x[1])))
+    lam_, mu_ = 3.0, 2.0
+    law = materials.SaintVenantKirchhoff(fem.Constant(msh, lam_), fem.Constant(msh, mu_))
+    mean = lambda expr: comm.allreduce(fem.assemble_scalar(fem.form(expr * ufl.dx(domain=msh))), op=MPI.SUM)  # noqa: E731
+    Ex = 0.5 * (1.1**2 - 1.0)
+    Sx, Sy, Sz = lam_ * Ex + 2 * mu_ * Ex, lam_ * Ex, lam_ * Ex
+    sx, sy, sz = 1.1**2 * Sx / 1.1, Sy / 1.1, Sz / 1.1
+    vm = math.sqrt(0.5 * ((sx - sy) ** 2 + (sy - sz) ** 2 + (sz - sx) ** 2))
+    measures = postprocessing.solid_stress_measures(d, law)
+    for name, exact in (("sigma_x", sx), ("sigma_y", sy), ("sigma_z", sz), ("sigma_xy", 0.0), ("von_mises", vm)):
+        assert mean(measures[name]) == pytest.approx(exact, rel=1e-12, abs=1e-14), name
+    strains = postprocessing.green_strain_components(d)
+    assert mean(strains["eps_x"]) == pytest.approx(Ex, rel=1e-12)
+    assert abs(mean(strains["eps_y"])) < 1e-14 and abs(mean(strains["eps_xy"])) < 1e-14
+    u = fem.Function(V)
+    u.interpolate(lambda x: np.vstack((-x[1], x[0])))
+    assert mean(postprocessing.vorticity(u)) == pytest.approx(2.0, rel=1e-12)
+    re = postprocessing.cell_reynolds_number(fem.Constant(msh, np.array([3.0, 4.0])), 2.0, 0.5, 0.1)
+    assert mean(re) == pytest.approx(2.0 * 5.0 * 0.1 / 0.5, rel=1e-12)
