@@ -45,4 +45,5 @@ time:
   dt: 0.005                     # s
   end: 0.3                      # s (T)
 output:
-  fields: [velocity, pressure, displacement, mesh_displacement, multipliers]
+  fields: [velocity, pressure, displacement, mesh_displacement, multipliers, von_mises, sigma_x, sigma_y, sigma_z,
+           sigma_xy, eps_x, eps_y, eps_xy, speed, vorticity, cell_reynolds]

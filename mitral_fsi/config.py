@@ -323,7 +323,11 @@ class PointValue:
 
 Quantity = FluidForce | PointValue
 OUTPUT_FIELDS = {"velocity": "fluid", "pressure": "fluid", "displacement": "solid",
-                 "mesh_displacement": "ale", "multipliers": "coupling"}
+                 "mesh_displacement": "ale", "multipliers": "coupling",
+                 # derived, cell-wise (mitral_fsi/derived.py); each also gets <name>_min/_max CSV columns
+                 "von_mises": "solid", "sigma_x": "solid", "sigma_y": "solid", "sigma_z": "solid",
+                 "sigma_xy": "solid", "eps_x": "solid", "eps_y": "solid", "eps_xy": "solid",
+                 "speed": "fluid", "vorticity": "fluid", "cell_reynolds": "fluid"}
 
 
 @dataclass(frozen=True)

@@ -24,15 +24,19 @@ class FieldWriter:
         self.path = directory / f"{domain_name}.xdmf"
         self.file = io.XDMFFile(msh.comm, str(self.path), "w")
         self.file.write_mesh(msh)
-        self._linear = []
+        self._written = []
         for f in functions:
+            if f.function_space.ufl_element().embedded_superdegree == 0:  # cell data (DG0): as it is
+                self._written.append(f)
+                continue
             shape = f.function_space.value_shape
             element = basix.ufl.element("Lagrange", msh.basix_cell(), 1, shape=shape if shape else None)
-            self._linear.append(fem.Function(fem.functionspace(msh, element), name=f.name))
+            self._written.append(fem.Function(fem.functionspace(msh, element), name=f.name))
 
     def write(self, t: float) -> None:
-        for source, target in zip(self.functions, self._linear):
-            target.interpolate(source)
+        for source, target in zip(self.functions, self._written):
+            if target is not source:
+                target.interpolate(source)
             self.file.write_function(target, t)
 
     def close(self) -> None:

@@ -21,6 +21,7 @@ from .output import FieldWriter, QuantityTable
 from dolfinx.fem.forms import derivative_block
 
 from .coupling import FSICoupling
+from .derived import FLUID_FIELDS, SOLID_FIELDS, DerivedFields
 from .integration import Integration
 from .physics.fluid import FluidPhysics
 from .physics.mesh_motion import MeshMotionPhysics
@@ -28,6 +29,9 @@ from .physics.solid import SolidPhysics
 from .quantities import build_evaluators
 from .solver import NonlinearSolver, SolveReport
 from .time_integration import BDF
+
+
+DERIVED_BY_PHYSICS = {"fluid": FLUID_FIELDS, "solid": SOLID_FIELDS}
 
 
 class SimulationError(RuntimeError):
@@ -171,6 +175,9 @@ class Simulation:
                     f"in the cell at reference position ({where[0]:.4g}, {where[1]:.4g}) m")
         if self.coupling:
             values.update(self.coupling.extremes())
+        for derived in getattr(self, "derived", ()):
+            derived.update()
+            values.update(derived.extremes())
         return values
 
     def _check_finite(self, t: float) -> None:
@@ -187,8 +194,13 @@ class Simulation:
         if self.comm.rank == 0:
             (self.output_dir / "scene.json").write_text(json.dumps(as_plain_data(self.scene), indent=1))
         writers = []
+        self.derived = []
         for p in self.physics:
             functions = [p.field(f) for f in out.fields if f in p.output_fields]
+            derived_names = tuple(f for f in out.fields if f in DERIVED_BY_PHYSICS.get(p.name, ()))
+            if derived_names:
+                self.derived.append(DerivedFields(p, derived_names))
+                functions += self.derived[-1].functions
             if functions:
                 writers.append(FieldWriter(self.output_dir, p.name, functions))
         columns = ["step", "time", "dt", "newton_iterations", "residual", "wall_time"]
@@ -197,6 +209,7 @@ class Simulation:
             columns.append("min_mesh_jacobian")
         if self.coupling:
             columns += [f"lambda_{a}_{m}" for a in "xy" for m in ("min", "max")]
+        columns += [f"{f.name}_{m}" for d in self.derived for f in d.functions for m in ("min", "max")]
         table = QuantityTable(self.output_dir / "quantities.csv", columns, self.comm)
         try:
             if self.scene.time.mode == "steady":

@@ -30,3 +30,22 @@ def test_xdmf_and_csv_hold_the_fields_and_steps(shared_tmp):
     assert len(rows) == 1
     assert np.isclose(float(rows[0]["drag"]), simulation.records[0].quantities["drag"], rtol=1e-14)
     assert int(rows[0]["newton_iterations"]) >= 1
+
+
+def test_derived_fields_are_cell_data_and_their_extremes_are_in_the_csv(shared_tmp):
+    out = shared_tmp / "csm1"
+    simulation = run_scene("turek_hron_csm1", ["output.fields=[displacement, von_mises, sigma_x, eps_x]"],
+                           output_dir=out)
+    q = simulation.records[-1].quantities
+    MPI.COMM_WORLD.Barrier()
+    if MPI.COMM_WORLD.rank != 0:
+        return
+    with h5py.File(out / "solid.h5", "r") as h5:
+        cells = h5["Mesh/mesh/topology"].shape[0]
+        von_mises = h5["Function/von_mises/0"][:].ravel()
+        sigma_x = h5["Function/sigma_x/0"][:].ravel()
+    assert von_mises.shape == (cells,) and sigma_x.shape == (cells,)
+    assert np.isclose(von_mises.max(), q["von_mises_max"], rtol=1e-14)
+    assert np.isclose(sigma_x.min(), q["sigma_x_min"], rtol=1e-14)
+    assert q["sigma_x_min"] < 0 < q["sigma_x_max"]  # a bent bar: tension on top, compression below
+    assert np.all(von_mises >= 0)
