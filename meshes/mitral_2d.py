@@ -64,6 +64,8 @@ from dataclasses import dataclass
 
 import gmsh
 
+from .gmsh_options import set_deterministic_mesh_options
+
 CELL_TAGS = {"fluid": 1, "anterior_leaflet": 2, "posterior_leaflet": 3}
 # Facet tags do not reuse the cell tag numbers, so a tag seen in a log or an output file is unambiguous.
 FACET_TAGS = {
@@ -293,7 +295,7 @@ def build(params: Parameters, refinement: int = 0) -> None:
     their structured meshes are nested and have exactly 4x the cells per level. The seal between the tips
     stays one element (its length is the contact gap).
     """
-    _set_mesh_options()
+    set_deterministic_mesh_options(smoothing_steps=1)
     geo = gmsh.model.geo
     a, b = params.lv_short_semi_axis, params.lv_long_semi_axis
     posterior_outline = _posterior_outline(params)
@@ -480,21 +482,3 @@ def _set_fluid_size_field(params: Parameters, wetted: list[int], seal: int, refi
     background = field.add("Min")
     field.setNumbers(background, "FieldsList", [leaflet_size, seal_size])
     field.setAsBackgroundMesh(background)
-
-
-def _set_mesh_options() -> None:
-    """Options that fix the mesh: set explicitly, so a caller's or a newer gmsh's defaults cannot change it."""
-    gmsh.option.setNumber("General.Terminal", 0)
-    # One thread: the 2D mesher's result does not depend on thread scheduling.
-    gmsh.option.setNumber("General.NumThreads", 1)
-    gmsh.option.setNumber("Mesh.MaxNumThreads2D", 1)
-    gmsh.option.setNumber("Mesh.Algorithm", 6)  # Frontal-Delaunay
-    gmsh.option.setNumber("Mesh.RandomSeed", 1)
-    gmsh.option.setNumber("Mesh.ElementOrder", 1)
-    gmsh.option.setNumber("Mesh.RecombineAll", 0)
-    gmsh.option.setNumber("Mesh.Smoothing", 1)
-    # Only the background field sizes the fluid (the leaflets are transfinite): no point sizes, no
-    # curvature sizes, no interpolation of boundary sizes into the interior.
-    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
-    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
-    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)

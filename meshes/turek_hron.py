@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import gmsh
 
+from .gmsh_options import set_deterministic_mesh_options
+
 CELL_TAGS = {"fluid": 1, "flag": 2}
 # Facet tags do not reuse the cell tag numbers, so a tag printed in a log or seen in an output file is unambiguous.
 FACET_TAGS = {
@@ -79,7 +81,7 @@ def build(params: Parameters, refinement: int = 0) -> None:
     Call on one rank only, with gmsh initialised by the caller. Every element size is divided by
     ``2**refinement``.
     """
-    _set_mesh_options()
+    set_deterministic_mesh_options()
     occ = gmsh.model.occ
     cx, cy, r = params.cylinder_center_x, params.cylinder_center_y, params.cylinder_radius
     half_height = params.flag_height / 2
@@ -183,19 +185,3 @@ def _set_size_fields(params: Parameters, refinement: int, curves: dict[str, list
     background = field.add("Min")
     field.setNumbers(background, "FieldsList", [cylinder_size, flag_size])
     field.setAsBackgroundMesh(background)
-
-
-def _set_mesh_options() -> None:
-    """Options that fix the mesh: explicit, so a caller's or a newer gmsh's defaults cannot change it."""
-    gmsh.option.setNumber("General.Terminal", 0)
-    # One thread: the 2D mesher's result does not depend on thread scheduling.
-    gmsh.option.setNumber("General.NumThreads", 1)
-    gmsh.option.setNumber("Mesh.MaxNumThreads2D", 1)
-    gmsh.option.setNumber("Mesh.Algorithm", 6)  # Frontal-Delaunay
-    gmsh.option.setNumber("Mesh.RandomSeed", 1)
-    gmsh.option.setNumber("Mesh.ElementOrder", 1)
-    gmsh.option.setNumber("Mesh.RecombineAll", 0)
-    # Only the background field sets sizes (no point sizes, no interpolation from boundary sizes).
-    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
-    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
-    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
