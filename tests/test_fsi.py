@@ -167,3 +167,14 @@ def test_fsi1_does_not_depend_on_the_rank_count(fsi1_coarse, shared_tmp):
                        shared_tmp / f"serial{MPI.COMM_WORLD.rank}").records[-1].quantities
     for name in parallel:
         assert abs(parallel[name] - serial[name]) <= 1e-8 * abs(serial[name]), (name, parallel[name], serial[name])
+
+
+def test_elastic_mesh_motion_gives_the_same_fsi1_solution(fsi1_coarse):
+    """The mesh extension is not physics: a linear-elastic extension instead of the harmonic one moves the
+    interior nodes differently but leaves the quantities within the discretisation's mesh dependence
+    (bound 0.5% for the forces, 1% for the displacements of A)."""
+    elastic = run_scene("turek_hron_fsi1", [COARSE_CHANNEL, "ale.kind=elastic", "ale.poisson_ratio=0.3"])
+    harmonic_q, elastic_q = fsi1_coarse.records[-1].quantities, elastic.records[-1].quantities
+    for name, bound in (("drag", 5e-3), ("lift", 5e-3), ("ux_A", 1e-2), ("uy_A", 1e-2)):
+        assert relative_error(elastic_q[name], harmonic_q[name]) < bound, (name, elastic_q[name], harmonic_q[name])
+    assert elastic_q["min_mesh_jacobian"] != harmonic_q["min_mesh_jacobian"]  # the mesh did move differently

@@ -3,6 +3,7 @@ import csv
 
 import h5py
 import numpy as np
+import pytest
 from mpi4py import MPI
 
 from conftest import run_scene
@@ -49,3 +50,21 @@ def test_derived_fields_are_cell_data_and_their_extremes_are_in_the_csv(shared_t
     assert np.isclose(sigma_x.min(), q["sigma_x_min"], rtol=1e-14)
     assert q["sigma_x_min"] < 0 < q["sigma_x_max"]  # a bent bar: tension on top, compression below
     assert np.all(von_mises >= 0)
+
+
+@pytest.mark.serial
+def test_mesh_command_writes_the_tagged_mesh(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+    from conftest import CONFIGS
+    from mitral_fsi.meshes import mitral_2d
+    command = Path(sys.executable).with_name("mitral-fsi")
+    done = subprocess.run([str(command), "mesh", str(CONFIGS / "mitral_systole.yaml"), "--output", str(tmp_path)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    with h5py.File(tmp_path / "mesh.h5", "r") as h5:
+        cell_values = set(np.unique(h5["MeshTags/cell_tags/Values"][:]).tolist())
+        facet_values = set(np.unique(h5["MeshTags/facet_tags/Values"][:]).tolist())
+    assert cell_values == set(mitral_2d.CELL_TAGS.values())
+    assert facet_values == set(mitral_2d.FACET_TAGS.values())
