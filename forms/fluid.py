@@ -81,3 +81,12 @@ def streamline_diffusion(u, v, rho, convective_velocity, cell_size, tuning, dx, 
     along_u = ufl.grad(u) * F_inv * c
     along_v = ufl.grad(v) * F_inv * c
     return J * rho * tuning * cell_size / (2.0 * speed) * ufl.inner(along_u, along_v) * dx
+
+
+def backflow_stabilization(u, v, rho, n, ds, beta=1.0):
+    """The residual term -beta rho int (u.n)_- u . v ds, (u.n)_- = min(u.n, 0), on open (traction)
+    boundaries: where fluid enters through such a boundary, the convective term brings in kinetic energy
+    that nothing controls and the flow can blow up there (backflow divergence). This term removes that
+    inflow of energy and vanishes wherever the flow leaves (Moghadam, Bazilevs et al. 2011)."""
+    inflow = 0.5 * (ufl.inner(u, n) - abs(ufl.inner(u, n)))
+    return -beta * rho * inflow * ufl.inner(u, v) * ds

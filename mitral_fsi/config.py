@@ -119,6 +119,8 @@ class PressureTraction:
     value: ScalarValue
     kind: Literal["pressure"] = "pressure"
     time_function: TimeFunction = ConstantInTime()
+    backflow_stabilization: float = field(default=1.0, metadata=rng(ge=0.0, le=1.0, doc=(
+        "beta of the backflow term -beta rho (u.n)_- u.v where fluid enters through this boundary; 0: off")))
 
     def __post_init__(self):
         parse_expression(self.value, "value")

@@ -545,3 +545,18 @@ def test_postprocessing_stress_strain_and_vorticity_match_hand_values():
     assert mean(postprocessing.vorticity(u)) == pytest.approx(2.0, rel=1e-12)
     re = postprocessing.cell_reynolds_number(fem.Constant(msh, np.array([3.0, 4.0])), 2.0, 0.5, 0.1)
     assert mean(re) == pytest.approx(2.0 * 5.0 * 0.1 / 0.5, rel=1e-12)
+
+
+def test_backflow_stabilization_acts_only_where_fluid_enters():
+    """On the right edge of the unit square (n = (1, 0)): u = (-2, 0) enters, the term is
+    -beta rho (u.n) |u|^2 = beta rho 8 per unit length; u = (2, 0) leaves and gets nothing."""
+    msh = mesh.create_unit_square(comm, 4, 4)
+    right = mesh.locate_entities_boundary(msh, 1, lambda x: np.isclose(x[0], 1.0))
+    tags = mesh.meshtags(msh, 1, right, np.full(len(right), 1, dtype=np.int32))
+    ds = ufl.Measure("ds", domain=msh, subdomain_data=tags)(1)
+    n = ufl.FacetNormal(msh)
+    for speed, expected in ((-2.0, 0.5 * 3.0 * 8.0), (2.0, 0.0)):
+        u = fem.Constant(msh, np.array([speed, 0.0]))
+        value = comm.allreduce(fem.assemble_scalar(fem.form(fluid.backflow_stabilization(u, u, 3.0, n, ds, beta=0.5))),
+                               op=MPI.SUM)
+        assert value == pytest.approx(expected, rel=1e-12, abs=1e-14)

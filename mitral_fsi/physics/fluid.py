@@ -12,7 +12,7 @@ from petsc4py import PETSc
 from dolfinx import fem
 
 from mitral_fsi.forms.fluid import (cauchy_stress, continuity_residual, momentum_residual, pressure_traction,
-                                    streamline_diffusion)
+                                    streamline_diffusion, backflow_stabilization)
 from ..boundary_data import ScaledProfile
 from ..config import ConstantInTime, NoSlip, PressureTraction, Scene, VelocityInlet
 from ..domain import SubDomain
@@ -74,6 +74,9 @@ class FluidPhysics:
                 data = ScaledProfile(scalar_space, bc.value, bc.time_function, name=f"fluid.boundary_conditions[{i}]")
                 ids = tuple(domain.facet_ids[b] for b in bc.boundaries)
                 momentum = momentum - pressure_traction(data.function, v, self.normal, self.ds(ids))
+                if bc.backflow_stabilization > 0:
+                    momentum += backflow_stabilization(u, v, self.rho, self.normal, self.ds(ids),
+                                                       bc.backflow_stabilization)
             self.loads.append(data)
         self.residuals = [momentum, continuity_residual(u, q, self.dx, self.mesh_displacement)]
 
