@@ -1,13 +1,12 @@
 # The seed model (Espino, Shepherd & Hukins): the 2D mitral valve closed in systole, monolithic ALE FSI.
 # Parameters: the paper's Table 1 and section 2.3. Geometry: meshes/mitral_2d.py (adult anatomy, sources there).
-# WORK IN PROGRESS. Leaflet-leaflet contact (the paper's contact boundaries) is not in yet: this scene runs
-# the FSI without it (the contact faces are traction free). Measured at refinement 0 (10247 dofs, ~0.3 s per
-# step): with streamline diffusion it reaches t = 0.234 s; there the flow blows up locally (peak speed 2.5 m/s
-# at t = 0.2 s, 50 m/s at t = 0.2334 s, cell Reynolds number 5e4; the mesh is fine, min det(I + grad w) 0.83)
-# and Newton diverges after 4 halvings of dt: the run stops with that reason. Without stabilization it stops
-# at t = 0.06 s. At t = 0.1 / 0.2 s: von Mises max 237 / 424 kPa, eps_x max 0.083 / 0.133, speed max
-# 1.08 / 2.49 m/s, traction multipliers +-6.3e3 / +-1.3e4 Pa (seed, Tables 3-4: 140 / 314 kPa, 0.06 / 0.13,
-# 0.81 / 1.61 m/s, +-6.0e3 / +-1.2e4).
+# Leaflet-leaflet contact (the paper's contact boundaries) is not in yet: this scene runs the FSI without it
+# (the contact faces are traction free). Measured at refinement 0 (10247 dofs, 60 steps, 3.3 Newton
+# iterations and 0.21 s per step on 1 core): it reaches t = 0.3 s with no retry. At t = 0.3 s: von Mises max
+# 524 kPa, sigma_x max 617 kPa, eps_x max 0.165, speed max 2.08 m/s, traction multipliers +-1.8e4 Pa
+# (seed, Tables 3-4: 521 kPa, 583 kPa, 0.194, 2.39 m/s, +-1.76e4 Pa). The apex pressure inlet needs the
+# backflow term (it is on by default for pressure boundaries): without it the flow blows up at the apex at
+# t = 0.234 s; without streamline diffusion the run stops at t = 0.06 s.
 name: mitral_systole
 description: mitral valve in systole, apex pressure and aortic outflow ramps, monolithic ALE FSI
 mesh:
