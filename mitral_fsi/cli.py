@@ -23,6 +23,10 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                        help="override a scene key, e.g. --set time.dt=0.01 --set mesh.refinement=1")
         p.add_argument("--output", default=None, help="results folder (default: output.directory or results/<name>)")
+    text = "figures and a Markdown report (Tables 3-4 next to the seed's) of a finished mitral run"
+    p = sub.add_parser("report", help=text, description=text)
+    p.add_argument("results", help="results folder of a run (with quantities.csv and the .h5 files)")
+    p.add_argument("--times", type=float, nargs="+", default=None, help="times of the figures and tables [s]")
     return parser
 
 
@@ -40,6 +44,16 @@ def main(argv: list[str] | None = None) -> int:
             print(f"mitral-fsi: error: {message}", file=sys.stderr, flush=True)
         return code
 
+    if args.command == "report":
+        from .report import DEFAULT_TIMES, write_figures, write_report
+        times = tuple(args.times) if args.times else DEFAULT_TIMES
+        if comm.rank == 0:
+            try:
+                figures = write_figures(args.results, times)
+                print(f"report: {write_report(args.results, times=times, figures=figures)}")
+            except FileNotFoundError as err:
+                return fail(EXIT_BAD_INPUT, f"{args.results}: {err}")
+        return 0
     try:
         scene = load_scene(args.scene, tuple(args.overrides))
         if args.command == "validate":

@@ -1,0 +1,142 @@
+"""The report of a mitral run (mitral_fsi/report.py): the figures are real images and the Markdown tables
+hold the run's numbers, read back and checked against quantities.csv and fluid.h5 on their own.
+
+One short run of the mitral scene (4 steps, to t = 0.02 s) in a subprocess feeds all the tests.
+"""
+import csv
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+from PIL import Image
+
+from conftest import CONFIGS
+from mitral_fsi.report import (FIGURE_FOLDER, MISSING, TABLE_3_COLUMNS, TABLE_4_COLUMNS, format_value, write_figures,
+                               write_report)
+
+pytestmark = pytest.mark.serial
+TIMES = (0.01, 0.02)
+APEX_PRESSURE = {"a": 16000.0, "T": 0.3, "b": 100.0}  # configs/mitral_systole.yaml: P = a t / T + b
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("mitral_report")
+    command = Path(sys.executable).with_name("mitral-fsi")
+    done = subprocess.run([str(command), "run", str(CONFIGS / "mitral_systole.yaml"), "--output", str(out),
+                           "--set", "time.end=0.02"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def _csv_rows(results_dir):
+    with open(results_dir / "quantities.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _markdown_table(text: str, heading_start: str) -> list[dict[str, str]]:
+    """The rows (header -> cell) of the first pipe table after the heading that starts with heading_start."""
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(f"## {heading_start}"))
+    table = []
+    for line in lines[start + 1:]:
+        if line.startswith("|"):
+            table.append([cell.strip() for cell in line.strip().strip("|").split("|")])
+        elif table:
+            break
+    header, rows = table[0], table[2:]  # table[1] is the |---| line
+    return [dict(zip(header, row)) for row in rows]
+
+
+def _assert_nontrivial_png(path: Path):
+    assert path.exists(), path
+    assert path.stat().st_size > 10_000, (path, path.stat().st_size)
+    pixels = np.asarray(Image.open(path).convert("RGB"), dtype=float)
+    assert pixels.std() > 5, (path, pixels.std())
+
+
+def test_figures_are_nontrivial_images(short_run):
+    paths = write_figures(short_run, times=TIMES)
+    # the seed's Figure 2 at each time and Figure 3a at the last; no Figure 3b: this scene has no contact
+    assert [p.name for p in paths] == ["flow_and_leaflet_stress_t0p01.png", "flow_and_leaflet_stress_t0p02.png",
+                                       "leaflets_von_mises_t0p02.png"]
+    for path in paths:
+        assert path.parent == short_run / FIGURE_FOLDER
+        _assert_nontrivial_png(path)
+
+
+def _check_tables_against_the_run(results_dir: Path, text: str, expect_contact: bool):
+    csv_rows = _csv_rows(results_dir)
+    with h5py.File(results_dir / "fluid.h5", "r") as h5:
+        velocities = {float(key.replace("_", ".")): h5[f"Function/velocity/{key}"][:]
+                      for key in h5["Function/velocity"]}
+    for heading, columns in (("Table 3", TABLE_3_COLUMNS), ("Table 4", TABLE_4_COLUMNS)):
+        rows = [r for r in _markdown_table(text, heading) if r["source"] == "run"]
+        assert len(rows) == 2 * len(TIMES)  # a max and a min row per time
+        assert sorted({float(r["t (s)"]) for r in rows}) == pytest.approx(TIMES, abs=1e-9)
+        for row in rows:
+            t, extreme = float(row["t (s)"]), row[""]
+            csv_row = min(csv_rows, key=lambda r: abs(float(r["time"]) - t))
+            velocity = velocities[min(velocities, key=lambda stored: abs(stored - t))]
+            for column in columns:
+                cell = row[f"{column.header} ({column.unit})"]
+                if column.key == "apex_pressure":
+                    expected = APEX_PRESSURE["a"] * float(csv_row["time"]) / APEX_PRESSURE["T"] + APEX_PRESSURE["b"]
+                elif column.key in ("velocity_x", "velocity_y"):
+                    component = velocity[:, 0 if column.key == "velocity_x" else 1]
+                    expected = component.max() if extreme == "max" else component.min()
+                elif column.key == "contact_pressure" and not expect_contact:
+                    assert cell == MISSING
+                    continue
+                else:
+                    expected = float(csv_row[f"{column.key}_{extreme}"])
+                # the report prints 4 significant digits: the cell is the CSV's value, rounded
+                assert float(cell) == float(format_value(expected)), (heading, t, extreme, column.key, cell, expected)
+
+
+def test_report_tables_hold_the_runs_values_and_embed_the_figures(short_run):
+    report = write_report(short_run, times=TIMES)
+    assert report == short_run / "report.md"
+    text = report.read_text()
+    _check_tables_against_the_run(short_run, text, expect_contact=False)
+    # the seed reports 0.1, 0.2 and 0.3 s only: no seed rows at these times, and a note saying so
+    assert not [r for r in _markdown_table(text, "Table 3") if r["source"] == "seed"]
+    assert "The seed reports only t = 0.1, 0.2, 0.3 s" in text
+    for name in ("flow_and_leaflet_stress_t0p01.png", "flow_and_leaflet_stress_t0p02.png",
+                 "leaflets_von_mises_t0p02.png"):
+        assert f"]({FIGURE_FOLDER}/{name})" in text
+    assert "rho |u| h / mu" in text.replace("ρ", "rho").replace("μ", "mu")
+    assert "Contact is not modelled yet" in text
+
+
+def test_a_contact_pressure_gets_its_figure_and_table_column(short_run, tmp_path):
+    """What a run with leaflet contact will write: contact_pressure (P1 on the solid mesh) in contact.h5 and its
+    extremes in the CSV. Made up here from the short run, positive on the leaflets' facing (coaptation) sides."""
+    results = tmp_path / "with_contact"
+    shutil.copytree(short_run, results, ignore=shutil.ignore_patterns(FIGURE_FOLDER, "report.md"))
+    with h5py.File(results / "solid.h5", "r") as solid, h5py.File(results / "contact.h5", "w") as contact:
+        geometry = solid["Mesh/mesh/geometry"][:]
+        contact["Mesh/mesh/geometry"] = geometry
+        contact["Mesh/mesh/topology"] = solid["Mesh/mesh/topology"][:]
+        centre_x = 0.5 * (geometry[:, 0].min() + geometry[:, 0].max())
+        near_centre = np.exp(-((geometry[:, 0] - centre_x) / 1e-3) ** 2)
+        for key in solid["Function/displacement"]:
+            contact[f"Function/contact_pressure/{key}"] = (1e4 * float(key.replace("_", ".")) * near_centre)[:, None]
+    rows = _csv_rows(results)
+    for row in rows:
+        row["contact_pressure_min"], row["contact_pressure_max"] = "0.0", f"{1e4 * float(row['time']):.16e}"
+    with open(results / "quantities.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+    paths = write_figures(results, times=TIMES)
+    assert paths[-1].name == "leaflets_contact_pressure_t0p02.png"
+    _assert_nontrivial_png(paths[-1])
+    text = write_report(results, times=TIMES, figures=paths).read_text()
+    _check_tables_against_the_run(results, text, expect_contact=True)
+    assert "Contact is not modelled yet" not in text
