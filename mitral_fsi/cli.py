@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
             from .mesh_output import write_tagged_mesh
             path = write_tagged_mesh(scene, comm, args.output)
             if comm.rank == 0:
-                print(f"mesh with cell and facet tags written to {path}")
+                print(f"mesh with cell and facet tags written to {path} (picture: {path.with_suffix('.png')})")
             return 0
         from .simulation import Simulation, SimulationError
         simulation = Simulation(scene, comm, args.output)

@@ -24,4 +24,10 @@ def write_tagged_mesh(scene: Scene, comm, output_dir: str | None = None) -> Path
         parent.mesh.topology.create_connectivity(1, 2)
         xdmf.write_meshtags(parent.cell_tags, parent.mesh.geometry)
         xdmf.write_meshtags(parent.facet_tags, parent.mesh.geometry)
+    if comm.rank == 0:  # a picture of the tags beside the XDMF (read back from mesh.h5: any rank count)
+        from mitral_fsi import meshes
+        from .report import write_tagged_mesh_figure
+        builder = meshes.builder(scene.mesh.builder)
+        write_tagged_mesh_figure(directory, directory / "mesh.png", builder.FACET_TAGS, builder.CELL_TAGS)
+    comm.Barrier()
     return path

@@ -655,3 +655,54 @@ def _caption(file_name: str) -> str:
     if file_name.startswith("leaflets_contact_pressure"):
         return f"Contact pressure (Pa) on the deformed leaflets at t = {t} s (Figure 3b)."
     return file_name
+
+
+def write_tagged_mesh_figure(mesh_dir, path, facet_names: dict[str, int] | None = None,
+                             cell_names: dict[str, int] | None = None) -> Path:
+    """PNG of a ``mitral-fsi mesh`` output (``mesh.h5``): cells coloured by their tag, the tagged facets
+    drawn on top, one colour per facet tag, with a legend of the tag names."""
+    import pyvista
+
+    pyvista.OFF_SCREEN = True
+    with h5py.File(Path(mesh_dir) / "mesh.h5", "r") as h5:
+        points = h5["Mesh/mesh/geometry"][:]
+        points = np.column_stack([points, np.zeros(len(points))]) if points.shape[1] == 2 else points
+        cells = h5["MeshTags/cell_tags/topology"][:]
+        cell_values = h5["MeshTags/cell_tags/Values"][:].ravel()
+        facets = h5["MeshTags/facet_tags/topology"][:]
+        facet_values = h5["MeshTags/facet_tags/Values"][:].ravel()
+    cell_label = {v: k for k, v in (cell_names or {}).items()}
+    facet_label = {v: k for k, v in (facet_names or {}).items()}
+    plotter = pyvista.Plotter(off_screen=True, window_size=(2000, 1100), shape=(1, 2))
+    cell_colours = ["#dfe9f5", "#f4a6a6", "#a6d99b", "#f0d58c"]
+    palette = ["#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
+               "#bcbd22", "#7f7f7f", "#000000", "#393b79", "#e7ba52", "#637939", "#843c39"]
+    legend = []
+    cell_grids = [(f"cells: {cell_label.get(int(tag), tag)}", cell_colours[i % 4], _grid(points, cells[cell_values == tag]))
+                  for i, tag in enumerate(np.unique(cell_values))]
+    facet_grids = [(f"facets: {facet_label.get(int(tag), tag)}", palette[i % len(palette)],
+                    _grid(points, facets[facet_values == tag])) for i, tag in enumerate(np.unique(facet_values))]
+    fluid_tag = (cell_names or {}).get("fluid")
+    solid_cells = cells[cell_values != fluid_tag] if fluid_tag is not None else cells
+    solid_points = points[np.unique(solid_cells)]
+    for panel in (0, 1):
+        plotter.subplot(0, panel)
+        for name, colour, grid in cell_grids:
+            plotter.add_mesh(grid, color=colour, show_edges=True, edge_color="#8a8a8a", line_width=0.5,
+                             lighting=False)
+        for name, colour, grid in facet_grids:
+            plotter.add_mesh(grid, color=colour, line_width=5 if panel else 3, lighting=False)
+        plotter.view_xy()
+        if panel == 1:  # the valve, where most tags are
+            low, high = solid_points.min(axis=0), solid_points.max(axis=0)
+            pad = 0.1 * (high - low)
+            plotter.enable_parallel_projection()
+            plotter.reset_camera(bounds=(low[0] - pad[0], high[0] + pad[0], low[1] - pad[1], high[1] + pad[1], 0, 0))
+            plotter.add_text("the valve (zoom)", font_size=12)
+        else:
+            plotter.add_legend([(n, c) for n, c, _ in cell_grids + facet_grids], bcolor="white", face="rectangle",
+                               size=(0.3, 0.5), loc="lower left")
+            plotter.add_text("mesh with its cell and facet tags", font_size=12)
+    plotter.screenshot(str(path))
+    plotter.close()
+    return Path(path)

@@ -68,3 +68,4 @@ def test_mesh_command_writes_the_tagged_mesh(tmp_path):
         facet_values = set(np.unique(h5["MeshTags/facet_tags/Values"][:]).tolist())
     assert cell_values == set(mitral_2d.CELL_TAGS.values())
     assert facet_values == set(mitral_2d.FACET_TAGS.values())
+    assert (tmp_path / "mesh.png").stat().st_size > 10_000
