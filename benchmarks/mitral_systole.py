@@ -1,0 +1,58 @@
+"""Speed/accuracy of the mitral systole scene: mesh refinement and time step against the peak values at
+t = 0.3 s (the seed's Table 3/4 maxima) and the cost per step.
+
+    .venv/bin/python benchmarks/mitral_systole.py [--cases 0:0.005 1:0.005 0:0.0025 ...]
+    .venv/bin/mpiexec -n 2 .venv/bin/python benchmarks/mitral_systole.py
+"""
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+import dolfinx_solver  # noqa: F401
+from mpi4py import MPI
+
+from mitral_fsi.config import load_scene
+from mitral_fsi.simulation import Simulation, SimulationError
+
+SCENE = Path(__file__).resolve().parents[1] / "configs" / "mitral_systole.yaml"
+PEAKS = ("von_mises_max", "sigma_x_max", "eps_x_max", "speed_max", "vorticity_max", "lambda_y_max")
+SEED = {"von_mises_max": 521e3, "sigma_x_max": 583e3, "eps_x_max": 0.194, "speed_max": 2.39,
+        "vorticity_max": 1.07e3, "lambda_y_max": 1.40e3}  # Tables 3-4 at t = 0.3 s (lambda_6 max)
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--cases", nargs="+", default=["0:0.01", "0:0.005", "0:0.0025", "1:0.005", "2:0.005"],
+                        help="refinement:dt pairs")
+    parser.add_argument("--output", default="results/benchmarks/mitral")
+    args = parser.parse_args()
+    comm = MPI.COMM_WORLD
+    rows = []
+    for case in args.cases:
+        level, dt = case.split(":")
+        scene = load_scene(SCENE, (f"mesh.refinement={level}", f"time.dt={dt}"))
+        start = time.perf_counter()
+        simulation = Simulation(scene, comm, f"{args.output}/r{level}_dt{dt}", quiet=True)
+        try:
+            records = simulation.run()
+            status = "t = 0.3 s"
+        except SimulationError as err:
+            records, status = simulation.records, f"stopped: {str(err)[:60]}"
+        wall = time.perf_counter() - start
+        q = records[-1].quantities if records else {}
+        peaks = " | ".join(f"{q.get(k, float('nan')):.4g}" for k in PEAKS)
+        rows.append(f"| {level} | {dt} | {simulation.total_dofs()} | {len(records)} | "
+                    f"{statistics.mean(r.newton_iterations for r in records):.2f} | "
+                    f"{statistics.mean(r.wall_time for r in records):.2f} | {wall:.0f} | {peaks} | {status} |")
+        if comm.rank == 0:
+            print(rows[-1], flush=True)
+    if comm.rank == 0:
+        print(f"\nranks {comm.size}\n| refinement | dt s | dofs | steps | Newton/step | solve s/step | total s | "
+              + " | ".join(PEAKS) + " | end |\n|" + "---|" * (8 + len(PEAKS)))
+        print("\n".join(rows))
+        print("| seed (COMSOL) | BDF 1-4 | 9876 | | | | | " + " | ".join(f"{SEED[k]:.4g}" for k in PEAKS) + " | |")
+
+
+if __name__ == "__main__":
+    main()
