@@ -7,6 +7,8 @@ Every builder module has the same small surface, so the application can mesh any
 - ``CELL_TAGS`` / ``FACET_TAGS``: ``{physical-group name: tag}`` of the 2D (cell) and 1D (facet) groups the
   builder creates. Scenes refer to boundaries and sub-domains by these names; the config loader checks the
   names against these tables before anything is meshed.
+- ``CONTACT_SURFACES`` (optional): ``{facet group name: cell group name}`` of the boundaries that may be
+  contact surfaces (solid boundaries not wetted by fluid) and the body each bounds.
 - ``build(params, refinement)``: fills the current gmsh model (gmsh is initialised by the caller, and it is
   called on rank 0 only) with the geometry and the physical groups, and generates the 2D mesh. Every element
   size is divided by ``2**refinement``, so refinement levels are nested in size (not in topology).
@@ -14,7 +16,7 @@ Every builder module has the same small surface, so the application can mesh any
 from importlib import import_module
 from types import ModuleType
 
-BUILDERS = ("turek_hron", "mitral_2d")
+BUILDERS = ("turek_hron", "mitral_2d", "hertz")
 
 
 def builder(name: str) -> ModuleType:

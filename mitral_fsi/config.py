@@ -256,8 +256,41 @@ class CouplingConfig:
 
 
 @dataclass(frozen=True)
-class NotYetSupported:
-    """Physics the schema knows but this version cannot run: declaring it is an error, not silence."""
+class ContactPair:
+    """A slave boundary whose points are projected onto the deformed master boundary (facet tag names)."""
+
+    slave: str
+    master: str
+
+
+@dataclass(frozen=True)
+class ContactConfig:
+    """Frictionless contact between tagged solid boundaries (mitral_fsi/contact.py): node-to-segment, one-pass
+    (the master gets the exact reaction), penalty or augmented Lagrangian, consistent Jacobian.
+
+    The penalty is ``eps = penalty * E_min / h`` with ``E_min`` the smaller Young's modulus of the pair's two
+    bodies and ``h`` the smallest reference facet length of the slave boundary."""
+
+    pairs: tuple[ContactPair, ...]
+    search_radius: float = field(metadata=rng(gt=0, unit="m", doc="slave points farther than this from the "
+                                                                   "master boundary are not in contact"))
+    method: Literal["penalty", "augmented_lagrangian"] = "augmented_lagrangian"
+    penalty: float = field(default=1.0, metadata=rng(gt=0, le=1e8, doc="relative to E_min / h"))
+    al_max_iterations: int = field(default=30, metadata=rng(ge=1, le=200, doc="Uzawa updates per solve"))
+    al_tolerance: float = field(default=1e-3, metadata=rng(gt=0, lt=1, doc="stop when max|d lambda| <= "
+                                                                         "al_tolerance * max lambda"))
+    quadrature_degree: int = field(default=4, metadata=rng(ge=1, le=12))
+
+    def __post_init__(self):
+        if not self.pairs:
+            raise ConfigError("pairs", "at least one (slave, master) pair is required")
+        for i, pair in enumerate(self.pairs):
+            if pair.slave == pair.master:
+                raise ConfigError(f"pairs[{i}]", f"slave and master are both {pair.slave!r} (self-contact is not "
+                                  "supported)")
+        keys = [(p.slave, p.master) for p in self.pairs]
+        if len(set(keys)) != len(keys):
+            raise ConfigError("pairs", f"each (slave, master) pair may appear once; got {keys}")
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -325,7 +358,7 @@ class PointValue:
 
 Quantity = FluidForce | PointValue
 OUTPUT_FIELDS = {"velocity": "fluid", "pressure": "fluid", "displacement": "solid",
-                 "mesh_displacement": "ale", "multipliers": "coupling",
+                 "mesh_displacement": "ale", "multipliers": "coupling", "contact_pressure": "contact",
                  # derived, cell-wise (mitral_fsi/derived.py); each also gets <name>_min/_max CSV columns
                  "von_mises": "solid", "sigma_x": "solid", "sigma_y": "solid", "sigma_z": "solid",
                  "sigma_xy": "solid", "eps_x": "solid", "eps_y": "solid", "eps_xy": "solid",
@@ -354,14 +387,15 @@ class Scene:
     solid: SolidConfig | None = None
     ale: MeshMotionConfig | None = None
     coupling: CouplingConfig | None = None
-    contact: NotYetSupported | None = None
+    contact: ContactConfig | None = None
     time: TimeConfig = TimeConfig()
-    petsc: dict[str, float | int | str | bool | None] = field(default_factory=dict)
+    # int before float: PETSc refuses "50.0" for an integer option such as snes_max_it
+    petsc: dict[str, int | float | bool | str | None] = field(default_factory=dict)
     output: OutputConfig = OutputConfig()
 
     @property
     def physics(self) -> tuple[str, ...]:
-        return tuple(p for p in ("fluid", "solid", "ale", "coupling") if getattr(self, p) is not None)
+        return tuple(p for p in ("fluid", "solid", "ale", "coupling", "contact") if getattr(self, p) is not None)
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -390,11 +424,47 @@ def load_scene(path: str | Path, overrides: tuple[str, ...] = ()) -> Scene:
 
 
 def scene_from_data(data: dict) -> Scene:
-    if data.get("contact") is not None:
-        raise ConfigError("contact", "is not yet supported by this version (supported: fluid, solid, ale, coupling)")
+    _refuse_unsupported_contact(data)
     scene = from_mapping(Scene, data)
     check_scene(scene)
     return scene
+
+
+def _refuse_unsupported_contact(data: dict) -> None:
+    """Contact runs in solid-only scenes on meshes whose builder declares contact surfaces (``CONTACT_SURFACES``:
+    solid boundaries not wetted by fluid). Contact inside an FSI scene is the next issue."""
+    if data.get("contact") is None:
+        return
+    if data.get("fluid") is not None:
+        raise ConfigError("contact", "together with a fluid is not yet supported (contact inside the FSI system is "
+                          "the next issue); contact runs in solid-only scenes")
+    mesh = data.get("mesh")
+    name = mesh.get("builder") if isinstance(mesh, dict) else None
+    if isinstance(name, str) and name in meshes.BUILDERS and not getattr(meshes.builder(name), "CONTACT_SURFACES", None):
+        with_contact = [b for b in meshes.BUILDERS if getattr(meshes.builder(b), "CONTACT_SURFACES", None)]
+        raise ConfigError("contact", f"is not yet supported on mesh builder {name!r}: it declares no contact "
+                          f"surfaces (builders with contact surfaces: {', '.join(with_contact)})")
+
+
+def _check_contact(scene: Scene, builder) -> None:
+    contact = scene.contact
+    if scene.solid is None:
+        raise ConfigError("contact", "needs a 'solid' section (contact is between solid bodies)")
+    if scene.solid.displacement_degree != 1:
+        raise ConfigError("solid.displacement_degree", f"{scene.solid.displacement_degree}: contact needs 1 "
+                          "(node-to-segment contact on linear facets; quadratic facets are not supported yet)")
+    surfaces = getattr(builder, "CONTACT_SURFACES", {})
+    solid_domains = {m.domain for m in scene.solid.materials}
+    for i, pair in enumerate(contact.pairs):
+        for role in ("slave", "master"):
+            path, name = f"contact.pairs[{i}].{role}", getattr(pair, role)
+            _check_name(name, builder.FACET_TAGS, path, "facet tag")
+            if name not in surfaces:
+                raise ConfigError(path, f"{name!r} is not a contact surface of mesh builder {scene.mesh.builder!r}; "
+                                  f"contact surfaces: {', '.join(surfaces)}")
+            if surfaces[name] not in solid_domains:
+                raise ConfigError(path, f"{name!r} bounds the domain {surfaces[name]!r}, which has no solid "
+                                  f"material; solid domains: {', '.join(sorted(solid_domains))}")
 
 
 def _check_name(name: str, table: dict[str, int], path: str, what: str) -> None:
@@ -440,6 +510,8 @@ def check_scene(scene: Scene) -> None:
             raise ConfigError("ale", "mesh motion moves the fluid mesh: it needs a 'fluid' section")
         for i, bc in enumerate(scene.ale.boundary_conditions):
             _check_names(bc.boundaries, facets, f"ale.boundary_conditions[{i}].boundaries", "facet tag")
+    if scene.contact is not None:
+        _check_contact(scene, builder)
     for i, name in enumerate(scene.output.fields):
         if OUTPUT_FIELDS[name] not in scene.physics:
             raise ConfigError(f"output.fields[{i}]", f"{name!r} needs the {OUTPUT_FIELDS[name]} physics, "

@@ -109,6 +109,13 @@ class Simulation:
             self.physics.append(self.mesh_motion)
         if scene.solid:
             self.physics.append(SolidPhysics(scene, solid_domain, self.integration, self.integrator))
+        self.contact = None
+        if scene.contact:  # solid-only scenes (config refuses contact with a fluid): the slave term joins the
+            from .contact import Contact  # solid residual, the non-local terms come through the solver
+            solid = self.physics[-1]
+            self.contact = Contact(scene, solid)
+            solid.residuals[0] = solid.residuals[0] + self.contact.residual
+            self.physics.append(self.contact)
         self.by_name = {p.name: p for p in self.physics}
         self.coupling = None
         if scene.coupling:
@@ -127,8 +134,11 @@ class Simulation:
             for k, block in self.coupling.jacobian_overrides(unknowns).items():
                 jacobian[k][k] = block
         self.solver = NonlinearSolver(residuals, unknowns, bcs, scene.petsc, jacobian=jacobian,
+                                      contributors=[self.contact] if self.contact else (),
                                       entity_maps=self.integration.entity_maps or None)
         self.evaluators = build_evaluators(scene, self.by_name, self.integration, self.coupling)
+        if self.contact:
+            self.evaluators.append(self.contact)
         self.setup_time = time.perf_counter() - start
         self.records: list[StepRecord] = []
 
@@ -141,7 +151,7 @@ class Simulation:
         total = 0
         for p in self.physics:
             for field, n in p.dofs().items():
-                lines.append(f"  field {field:<13s} {n:>9d} dofs  ({p.name})")
+                lines.append(f"  field {field:<20s} {n:>9d} dofs  ({p.name})")
                 total += n
         lines.append(f"  total {total} dofs; setup {self.setup_time:.1f} s")
         lines.append("  PETSc: " + " ".join(f"-{k}" + ("" if v is None else f" {v}") for k, v in self.solver.options.items()))
@@ -234,6 +244,10 @@ class Simulation:
         self.log(f"step {step:4d}  t={t:.6g}  dt={dt:.3g}  newton={iterations:2d}  |F|={report.final_residual:.2e}"
                  f"  wall={wall:.2f}s  {qoi}")
 
+    def _solve(self) -> SolveReport:
+        """One Newton solve; with augmented-Lagrangian contact, Uzawa updates around it."""
+        return self.contact.solve(self.solver) if self.contact else self.solver.solve()
+
     def _run_steady(self, writers, table) -> None:
         """Loads raised to their value at t = end in ``load_steps`` increments; a failed increment is
         retried from the last converged one with the remaining increments split in two."""
@@ -245,7 +259,7 @@ class Simulation:
             target = min(1.0, factor + step)
             saved = self._state()
             self._update_loads(t, target)
-            report = self.solver.solve()
+            report = self._solve()
             iterations += report.iterations
             wall += report.wall_time
             if report.converged:
@@ -273,7 +287,7 @@ class Simulation:
             for attempt in range(times.max_retries + 1):
                 self.integrator.begin_step(dt)
                 self._update_loads(t + dt, 1.0)
-                report = self.solver.solve()
+                report = self._solve()
                 if report.converged:
                     break
                 self._restore(saved)

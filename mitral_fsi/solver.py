@@ -74,7 +74,7 @@ class NonlinearSolver:
     Lagrange multipliers, which need a sparsity pattern for their Dirichlet rows)."""
 
     def __init__(self, residuals, unknowns, bcs, petsc_options: dict, prefix: str = "mitral_fsi_",
-                 jacobian=None, entity_maps=None):
+                 jacobian=None, entity_maps=None, contributors=()):
         self.options = merged_petsc_options(petsc_options)
         self.unknowns = list(unknowns)
         self.problem = dolfinx.fem.petsc.NonlinearProblem(
@@ -85,6 +85,41 @@ class NonlinearSolver:
         self._at_roundoff = False
         self.snes.setMonitor(lambda snes, it, norm: self._history.append(float(norm)))
         self.snes.setConvergenceTest(self._convergence_test)
+        self.contributors = list(contributors)
+        if self.contributors:
+            self._wrap_assembly()
+
+    def _wrap_assembly(self):
+        """Extra, non-local terms (contact) around DOLFINx's own assembly callbacks.
+
+        A contributor has ``prepare()`` (called with the unknowns holding the iterate, before DOLFINx assembles:
+        e.g. a contact search that updates coefficients of the forms), ``add_to_residual(b)`` and
+        ``add_to_jacobian(A)`` (called after DOLFINx's assembly and Dirichlet treatment: entries that couple
+        dofs sharing no cell). Without contributors this is never called and the callbacks are DOLFINx's."""
+        b, (residual_fn, residual_args, residual_kargs) = self.snes.getFunction()
+        A, P, (jacobian_fn, jacobian_args, jacobian_kargs) = self.snes.getJacobian()
+        A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+
+        def prepare(x):
+            x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+            dolfinx.fem.petsc.assign(x, self.unknowns)
+            for c in self.contributors:
+                c.prepare()
+
+        def residual(snes, x, F):
+            prepare(x)
+            residual_fn(snes, x, F, *(residual_args or ()), **(residual_kargs or {}))
+            for c in self.contributors:
+                c.add_to_residual(F)
+
+        def jacobian(snes, x, J, P_mat):
+            prepare(x)  # the point of the last residual evaluation in newtonls; cheap, and safe for any SNES
+            jacobian_fn(snes, x, J, P_mat, *(jacobian_args or ()), **(jacobian_kargs or {}))
+            for c in self.contributors:
+                c.add_to_jacobian(J)
+
+        self.snes.setFunction(residual, b)
+        self.snes.setJacobian(jacobian, A, P)
 
     def _convergence_test(self, snes, iteration, norms):
         """PETSc's tests (atol, rtol, stol, max_it, divergence, NaN) plus one for round-off stagnation.

@@ -246,7 +246,7 @@ WRONG_TYPES = [
     case("cfd1", "mesh.parameters", [1], "mesh.parameters", "expected a mapping (Parameters)",
          id="list-for-parameters"),
     case("cfd1", "petsc", ["snes_rtol"], "petsc", "expected a mapping", id="list-for-petsc"),
-    case("cfd1", "petsc.snes_rtol", [1e-8], "petsc.snes_rtol", "is not a number", id="list-for-petsc-option"),
+    case("cfd1", "petsc.snes_rtol", [1e-8], "petsc.snes_rtol", "is not an integer or a number", id="list-for-petsc-option"),
     case("cfd1", "output.quantities.0.point", [0.6, 0.2], "output.quantities[0].point", "unknown key",
          id="point-on-fluid-force"),
 ]
@@ -643,3 +643,12 @@ def test_cli_bad_scene_file_exits_2(tmp_path):
 
     result = mitral_fsi("validate", tmp_path / "missing.yaml", cwd=tmp_path)
     assert_bad_input(result, "does not exist")
+
+
+def test_integer_petsc_options_stay_integers():
+    """PETSc refuses '50.0' for an integer option: the schema must keep YAML integers as integers."""
+    data = copy.deepcopy(SCENE_DATA["csm1"])
+    data["petsc"] = {"snes_max_it": 50, "snes_rtol": "1e-9", "snes_linesearch_type": "bt", "snes_monitor": None}
+    petsc = scene_from_data(data).petsc
+    assert petsc == {"snes_max_it": 50, "snes_rtol": 1e-9, "snes_linesearch_type": "bt", "snes_monitor": None}
+    assert isinstance(petsc["snes_max_it"], int)
