@@ -139,6 +139,7 @@ class Simulation:
         self.evaluators = build_evaluators(scene, self.by_name, self.integration, self.coupling)
         if self.contact:
             self.evaluators.append(self.contact)
+        self.derived: list[DerivedFields] = []  # built with the writers in run()
         self.setup_time = time.perf_counter() - start
         self.records: list[StepRecord] = []
 
@@ -185,7 +186,7 @@ class Simulation:
                     f"in the cell at reference position ({where[0]:.4g}, {where[1]:.4g}) m")
         if self.coupling:
             values.update(self.coupling.extremes())
-        for derived in getattr(self, "derived", ()):
+        for derived in self.derived:
             derived.update()
             values.update(derived.extremes())
         return values
