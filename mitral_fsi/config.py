@@ -89,6 +89,14 @@ VectorValue = tuple[ScalarValue, ScalarValue]
 # ----------------------------------------------------------------------------------------------------------
 # Boundary conditions (by tag name)
 # ----------------------------------------------------------------------------------------------------------
+class _VectorValueChecked:
+    """Boundary data with a vector ``value``: each component must be a valid expression in x, y."""
+
+    def __post_init__(self):
+        for i, v in enumerate(self.value):
+            parse_expression(v, f"value[{i}]")
+
+
 @dataclass(frozen=True)
 class NoSlip:
     """Fluid velocity zero on fixed walls."""
@@ -98,17 +106,13 @@ class NoSlip:
 
 
 @dataclass(frozen=True)
-class VelocityInlet:
+class VelocityInlet(_VectorValueChecked):
     """Prescribed fluid velocity ``value(x, y) * time_function(t)``."""
 
     boundaries: tuple[str, ...]
     value: VectorValue
     kind: Literal["velocity"] = "velocity"
     time_function: TimeFunction = ConstantInTime()
-
-    def __post_init__(self):
-        for i, v in enumerate(self.value):
-            parse_expression(v, f"value[{i}]")
 
 
 @dataclass(frozen=True)
@@ -138,29 +142,21 @@ class Clamped:
 
 
 @dataclass(frozen=True)
-class PrescribedDisplacement:
+class PrescribedDisplacement(_VectorValueChecked):
     boundaries: tuple[str, ...]
     value: VectorValue
     kind: Literal["displacement"] = "displacement"
     time_function: TimeFunction = ConstantInTime()
 
-    def __post_init__(self):
-        for i, v in enumerate(self.value):
-            parse_expression(v, f"value[{i}]")
-
 
 @dataclass(frozen=True)
-class SurfaceTraction:
+class SurfaceTraction(_VectorValueChecked):
     """A dead-load traction [Pa] on the reference boundary."""
 
     boundaries: tuple[str, ...]
     value: VectorValue
     kind: Literal["traction"] = "traction"
     time_function: TimeFunction = ConstantInTime()
-
-    def __post_init__(self):
-        for i, v in enumerate(self.value):
-            parse_expression(v, f"value[{i}]")
 
 
 SolidBC = Clamped | PrescribedDisplacement | SurfaceTraction
