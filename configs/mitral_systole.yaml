@@ -1,17 +1,26 @@
 # The seed model (Espino, Shepherd & Hukins): the 2D mitral valve closed in systole, monolithic ALE FSI.
 # Parameters: the paper's Table 1 and section 2.3. Geometry: meshes/mitral_2d.py (adult anatomy, sources there).
-# Leaflet-leaflet contact (the paper's contact boundaries) is not in yet: this scene runs the FSI without it
-# (the contact faces are traction free). Measured at refinement 0 (10247 dofs, 60 steps, 3.3 Newton
-# iterations and 0.21 s per step on 1 core): it reaches t = 0.3 s with no retry. At t = 0.3 s: von Mises max
-# 524 kPa, sigma_x max 617 kPa, eps_x max 0.165, speed max 2.08 m/s, traction multipliers +-1.8e4 Pa
-# (seed, Tables 3-4: 521 kPa, 583 kPa, 0.194, 2.39 m/s, +-1.76e4 Pa). The apex pressure inlet needs the
-# backflow term (it is on by default for pressure boundaries): without it the flow blows up at the apex at
-# t = 0.234 s; without streamline diffusion the run stops at t = 0.06 s.
+# Leaflet-leaflet contact (the paper's contact boundaries) is inside the monolithic FSI system: frictionless
+# node-to-segment on the P2 displacement (mitral_fsi/contact.py), augmented Lagrangian. Measured at refinement 0
+# (11233 dofs, 60 steps, one core, ~39 s): it reaches t = 0.3 s with no retry; 3.5 Newton iterations and 0.37 s
+# per step before contact, 10.7 (3-4 Uzawa passes) and 1.1 s per step with contact. Contact engages at
+# t = 0.195 s; contact pressure max 7.3 kPa at 0.2 s, 16.6 kPa at 0.3 s (seed, Table 3: 8.22 kPa at 0.1 s,
+# 13.3 kPa at 0.2 s, 17.4 kPa at 0.3 s), contact width 0.77 mm, force 9.7 N/m, penetration < 3e-11 m. At
+# t = 0.3 s: von Mises max 525 kPa, sigma_x max 618 kPa, eps_x max 0.165, speed max 2.08 m/s, traction
+# multipliers +-1.8e4 Pa (seed, Tables 3-4: 521 kPa, 583 kPa, 0.194, 2.39 m/s, +-1.76e4 Pa); the contact barely
+# moves the leaflet peaks (without contact: 524 kPa, 617 kPa). 1 and 2 ranks agree to ~1e-11. The apex pressure
+# inlet needs the backflow term (it is on by default for pressure boundaries): without it the flow blows up at
+# the apex at t = 0.234 s; without streamline diffusion the run stops at t = 0.06 s.
 name: mitral_systole
 description: mitral valve in systole, apex pressure and aortic outflow ramps, monolithic ALE FSI
 mesh:
   builder: mitral_2d
-  refinement: 0                 # ~1190 triangles, close to the seed's 1150 (Table 2)
+  refinement: 0                 # ~1300 triangles, close to the seed's 1150 (Table 2)
+  parameters:
+    # the void between the contact faces: 2 um instead of the builder's 50 um. Measured: the coaptation faces
+    # first move apart (by ~3.5 um up to t = 0.155 s), then close by only ~5.5 um until 0.3 s (the tips are
+    # clamped): across 50 um they never touch (min gap 6.5 um at 0.3 s), across 2 um contact engages at 0.19 s
+    contact_gap: 2.0e-6
 fluid:
   density: 1060.0               # kg/m^3, blood (Table 1)
   viscosity: 5.0e-3             # Pa s, blood as a Newtonian fluid (Table 1)
@@ -48,4 +57,13 @@ time:
   end: 0.3                      # s (T)
 output:
   fields: [velocity, pressure, displacement, mesh_displacement, multipliers, von_mises, sigma_x, sigma_y, sigma_z,
-           sigma_xy, eps_x, eps_y, eps_xy, speed, vorticity, cell_reynolds]
+           sigma_xy, eps_x, eps_y, eps_xy, speed, vorticity, cell_reynolds, contact_pressure]
+contact:
+  # slave: the posterior leaflet's face (the softer body, E = 2 MPa against 5 MPa; the two faces are meshed
+  # alike): one-pass node-to-segment keeps the slave's nodes out of the master, so the slave is the body whose
+  # nodes would otherwise sink deeper
+  pairs:
+    - {slave: contact_posterior, master: contact_anterior}
+  search_radius: 5.0e-4         # m: 10x the 50 um void, half the leaflet thickness
+  method: augmented_lagrangian
+  penalty: 10.0                 # eps = 10 E_min / h: 3-4 Uzawa passes a step (penalty 1: 9-11, same pressures)

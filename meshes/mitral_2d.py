@@ -84,6 +84,9 @@ FACET_TAGS = {
     "atrial_anterior": 29,
     "atrial_posterior": 30,
 }
+# The facing faces of the coaptation zone across the unmeshed void: solid boundaries the fluid never wets (the
+# void is closed towards the ventricle by coaptation_seal and has no fluid cells), and the body each bounds.
+CONTACT_SURFACES = {"contact_anterior": "anterior_leaflet", "contact_posterior": "posterior_leaflet"}
 
 
 @dataclass(frozen=True)

@@ -431,13 +431,10 @@ def scene_from_data(data: dict) -> Scene:
 
 
 def _refuse_unsupported_contact(data: dict) -> None:
-    """Contact runs in solid-only scenes on meshes whose builder declares contact surfaces (``CONTACT_SURFACES``:
-    solid boundaries not wetted by fluid). Contact inside an FSI scene is the next issue."""
+    """Contact runs on meshes whose builder declares contact surfaces (``CONTACT_SURFACES``: solid boundaries not
+    wetted by fluid), in solid-only and in coupled FSI scenes (checked in ``_check_contact``)."""
     if data.get("contact") is None:
         return
-    if data.get("fluid") is not None:
-        raise ConfigError("contact", "together with a fluid is not yet supported (contact inside the FSI system is "
-                          "the next issue); contact runs in solid-only scenes")
     mesh = data.get("mesh")
     name = mesh.get("builder") if isinstance(mesh, dict) else None
     if isinstance(name, str) and name in meshes.BUILDERS and not getattr(meshes.builder(name), "CONTACT_SURFACES", None):
@@ -450,9 +447,15 @@ def _check_contact(scene: Scene, builder) -> None:
     contact = scene.contact
     if scene.solid is None:
         raise ConfigError("contact", "needs a 'solid' section (contact is between solid bodies)")
-    if scene.solid.displacement_degree != 1:
-        raise ConfigError("solid.displacement_degree", f"{scene.solid.displacement_degree}: contact needs 1 "
-                          "(node-to-segment contact on linear facets; quadratic facets are not supported yet)")
+    if scene.solid.displacement_degree not in (1, 2):
+        raise ConfigError("solid.displacement_degree", f"{scene.solid.displacement_degree}: contact needs 1 or 2 "
+                          "(node-to-segment contact on the polyline through the facet nodes)")
+    if scene.fluid is not None and scene.coupling is None:
+        raise ConfigError("contact", "with a fluid needs the coupled FSI system (a 'coupling' section)")
+    wetted = set(scene.coupling.interfaces) if scene.coupling else set()
+    if scene.fluid is not None:
+        for bc in scene.fluid.boundary_conditions:
+            wetted.update(getattr(bc, "boundaries", ()))
     surfaces = getattr(builder, "CONTACT_SURFACES", {})
     solid_domains = {m.domain for m in scene.solid.materials}
     for i, pair in enumerate(contact.pairs):
@@ -462,6 +465,9 @@ def _check_contact(scene: Scene, builder) -> None:
             if name not in surfaces:
                 raise ConfigError(path, f"{name!r} is not a contact surface of mesh builder {scene.mesh.builder!r}; "
                                   f"contact surfaces: {', '.join(surfaces)}")
+            if name in wetted:
+                raise ConfigError(path, f"{name!r} is wetted by the fluid (an FSI interface or a fluid boundary): "
+                                  "contact surfaces must be solid boundaries the fluid does not touch")
             if surfaces[name] not in solid_domains:
                 raise ConfigError(path, f"{name!r} bounds the domain {surfaces[name]!r}, which has no solid "
                                   f"material; solid domains: {', '.join(sorted(solid_domains))}")

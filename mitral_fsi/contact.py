@@ -26,9 +26,17 @@ For every (slave, master) pair of ``scene.contact``:
 * A converged solve that leaves an element turned inside out (det F <= 0; St. Venant-Kirchhoff has zero energy
   for reflections, and a first full-load Newton step can push the slave several elements deep) is reported as
   not converged (DIVERGED_FUNCTION_DOMAIN), so the time loop splits the load step.
-* Limits: P1 displacement only (linear facets); the system must be the solid displacement alone (the global
-  dof numbering of a single-field blocked system is used); one-pass node-to-segment, so master nodes are not
-  kept out of the slave (mesh the slave at least as finely as the master); frictionless.
+* P2 displacement: the slave points are all P2 nodes of the slave boundary, the master is the deformed
+  polyline through the master's P2 nodes (each quadratic facet split at its midpoint node into two straight
+  segments), and the slave term is integrated with nodal (3-point Gauss-Lobatto) quadrature, so the gap is
+  evaluated exactly at the nodes (the P2 interpolant of the carriers overshoots between a node in contact and
+  one out of range).
+* Multi-field systems (FSI): with ``own_slave_term`` the slave term f_S and its derivative are assembled here
+  on the solid mesh and added, with the master terms, to the solid block of the monolithic kind="mpi"
+  system: ``attach`` maps the solid's global dof numbers to the system's (DOLFINx stacks each rank's owned
+  dofs block after block; the map is gathered onto every rank).
+* Limits: one-pass node-to-segment, so master nodes are not kept out of the slave (mesh the slave at least as
+  finely as the master); frictionless; P1 or P2 (not P3); the master is a polyline, not the quadratic edge.
 
 Penalty: eps = penalty * E_min / h, E_min the smaller Young's modulus of the two bodies, h the smallest
 reference facet length of the slave boundary.
@@ -97,12 +105,13 @@ class ContactPair:
         self.g_far = 10.0 * config.search_radius  # gap given to nodes out of contact range
 
         # nodal carriers and the UFL slave term
-        Q1 = fem.functionspace(msh, ("Lagrange", 1))
+        self.degree = V.ufl_element().embedded_superdegree
+        Q1 = fem.functionspace(msh, ("Lagrange", self.degree))  # the nodal multiplier, on V's nodes
         self.xp = fem.Function(V, name=f"{prefix}_closest_point")
         self.nn = fem.Function(V, name=f"{prefix}_master_normal")
         self.lam = fem.Function(Q1, name=f"{prefix}_multiplier")
         if not np.array_equal(Q1.tabulate_dof_coordinates(), V.tabulate_dof_coordinates()):
-            raise RuntimeError("contact: the scalar and vector P1 spaces number their nodes differently")
+            raise RuntimeError("contact: the scalar and vector spaces number their nodes differently")
         eps_c = fem.Constant(msh, PETSc.ScalarType(self.eps))
         u, v = self.u, ufl.TestFunction(V)
         X = ufl.SpatialCoordinate(msh)
@@ -112,8 +121,14 @@ class ContactPair:
         self.stretch = ufl.sqrt(ufl.dot(F * t0, F * t0))
         self.gap = ufl.dot(X + u - self.xp, self.nn)
         self.pressure = ufl.max_value(0.0, self.lam - eps_c * self.gap)
-        self.ds = ufl.Measure("ds", domain=msh, subdomain_data=domain.facet_tags,
-                              metadata={"quadrature_degree": config.quadrature_degree})
+        # P1: Gauss quadrature of the interpolated gap. P2: nodal quadrature (Gauss-Lobatto-Legendre, 3 points:
+        # the facet's two end nodes and its midpoint node, weights 1/6, 4/6, 1/6 of the length), so the gap and
+        # the pressure are evaluated exactly at the slave nodes: the P2 interpolant of the nodal carriers
+        # overshoots (negative shape-function lobes) between a node in contact and one out of range, which
+        # gave spurious pressures where every nodal gap was open
+        metadata = ({"quadrature_degree": config.quadrature_degree} if self.degree == 1
+                    else {"quadrature_rule": "GLL", "quadrature_degree": 3})
+        self.ds = ufl.Measure("ds", domain=msh, subdomain_data=domain.facet_tags, metadata=metadata)
         dS = self.ds(domain.facet_ids[pair.slave])
         self.residual = -self.pressure * ufl.dot(self.nn, v) * self.stretch * dS
         du = ufl.TrialFunction(V)
@@ -145,11 +160,19 @@ class ContactPair:
             cd = dofmap.cell_dofs(cell)
             closure = dofmap.dof_layout.entity_closure_dofs(1, local)
             a, b = cd[closure[0]], cd[closure[1]]
-            inner = [d for d in cd if d not in (a, b)][0]
+            on_facet = set(cd[closure])
+            inner = [d for d in cd if d not in on_facet][0]
             t = self.X[b] - self.X[a]
             if np.dot(_ROT @ t, self.X[inner] - self.X[a]) > 0:  # ROT t must point out of the body
                 a, b = b, a
-            segs.append((a, b))
+            if len(closure) == 2:
+                segs.append((a, b))
+            elif len(closure) == 3:  # P2: the facet's midpoint node splits it into two straight segments
+                m = cd[closure[2]]
+                segs += [(a, m), (m, b)]
+            else:
+                raise ConfigError(path, f"contact supports displacement degree 1 or 2 (a facet has {len(closure)} "
+                                  "nodes)")
         segs = np.array(segs, dtype=np.int32).reshape(-1, 2)
         if self.comm.allreduce(len(segs), op=MPI.SUM) == 0:
             raise ConfigError(path, f"the mesh has no facets tagged {name!r}")
@@ -425,8 +448,12 @@ class Contact:
     name = "contact"
     output_fields = ("contact_pressure",)
 
-    def __init__(self, scene, solid):
+    def __init__(self, scene, solid, own_slave_term=False):
+        """``own_slave_term``: the slave term is assembled here (on the solid mesh) and added to the solid
+        block of the residual and Jacobian, instead of joining the solid residual form (coupled scenes, whose
+        forms live on the parent mesh)."""
         config = scene.contact
+        self.own_slave_term = own_slave_term
         self.config = config
         msh = solid.domain.mesh
         self.comm = msh.comm
@@ -437,8 +464,7 @@ class Contact:
         self.residual = sum((p.residual for p in self.pairs[1:]), self.pairs[0].residual)
         self.unknowns, self.residuals, self.bcs = [], [], []
         self.solid_bcs = solid.bcs
-        Q1 = fem.functionspace(msh, ("Lagrange", 1))
-        self.pressure = fem.Function(Q1, name="contact_pressure")
+        self.pressure = fem.Function(self.pairs[0].lam.function_space, name="contact_pressure")
         self.solid = solid
         self._mask = None
         # det F per cell (P1: constant): St. Venant-Kirchhoff has zero energy for reflections, so an element
@@ -451,6 +477,23 @@ class Contact:
                                         points() if callable(points) else points)
         self.al_iterations = 0
         self.timers = {"search": 0.0, "residual": 0.0, "jacobian": 0.0}
+
+    def check_not_wetted(self, parent):
+        """Coupled scenes: every contact facet must be an exterior facet of the parent mesh (no fluid cell on
+        its other side)."""
+        msh = parent.mesh
+        f2c = msh.topology.connectivity(1, 2)
+        n_own = msh.topology.index_map(1).size_local
+        bad = []
+        for p in self.pairs:
+            for name in (p.slave_name, p.master_name):
+                facets = parent.facet_tags.find(parent.facet_ids[name])
+                if any(len(f2c.links(f)) != 1 for f in facets[facets < n_own]):
+                    bad.append(name)
+        bad = sorted(set().union(*self.comm.allgather(set(bad))))
+        if bad:
+            raise ConfigError("contact.pairs", f"{bad} touch fluid cells: contact surfaces must be solid boundaries "
+                              "the fluid does not wet")
 
     # -- solver contributor --------------------------------------------------------------------------------------
     def _dirichlet_mask(self):
@@ -472,32 +515,66 @@ class Contact:
             p.prepare()
         self.timers["search"] += time.perf_counter() - t0
 
+    def attach(self, b, block: int):
+        """Where the solid displacement sits in the solver's (possibly blocked, kind="mpi") system: ``b`` is the
+        solver's residual vector, ``block`` the index of the displacement among its unknowns.
+
+        DOLFINx stacks the owned dofs of every block per rank (rank r owns [rstart_r, rend_r): block 0's owned
+        dofs, then block 1's, ...; the vector's ``_blocks`` attribute holds the local offsets). The map from the
+        solid's own global dof numbers to the monolithic ones is gathered onto every rank (a few thousand
+        entries in 2D), so master dofs owned by another rank are addressed correctly."""
+        p0 = self.pairs[0]
+        blocks = b.getAttr("_blocks")
+        offset = 0 if blocks is None else int(blocks[0][block])
+        rstart = b.getOwnershipRange()[0]
+        self._local_offset = offset
+        own_solid = p0.rstart + np.arange(p0.nloc, dtype=np.int64)
+        own_mono = rstart + offset + np.arange(p0.nloc, dtype=np.int64)
+        full = np.full(p0.nglob, -1, dtype=np.int64)
+        for s_, m_ in zip(self.comm.allgather(own_solid), self.comm.allgather(own_mono)):
+            full[s_] = m_
+        if np.any(full < 0):
+            raise RuntimeError("contact: the solid block's dof map onto the system is incomplete")
+        self._to_system = full.astype(PETSc.IntType)
+
+    def _system_map(self):
+        if getattr(self, "_to_system", None) is None:  # a single-field system: the identity
+            p0 = self.pairs[0]
+            self._local_offset = 0
+            self._to_system = np.arange(p0.nglob, dtype=PETSc.IntType)
+        return self._to_system
+
     def add_to_residual(self, b):
         t0 = time.perf_counter()
         mask = self._dirichlet_mask()
+        self._system_map()
+        nloc = self.pairs[0].nloc
         for p in self.pairs:
-            r = p.reaction()
+            r = p.reaction()  # also assembles the slave vector f_S at the current point
+            if self.own_slave_term:
+                r.axpy(1.0, p._fS)
             r.pointwiseMult(r, mask)
-            b.axpy(1.0, r)
+            with b.localForm() as loc:  # owned entries first: block k's at its local offset
+                loc.array[self._local_offset:self._local_offset + nloc] += r.getArray(readonly=True)[:nloc]
         b.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         self.timers["residual"] += time.perf_counter() - t0
 
     def add_to_jacobian(self, A):
         t0 = time.perf_counter()
         mask = self._dirichlet_mask()
-        rstart = A.getOwnershipRange()[0]
-        if rstart != self.pairs[0].rstart or A.getSize()[0] != self.pairs[0].nglob:
-            raise RuntimeError("contact: the system matrix is not the solid displacement alone (contact inside a "
-                               "multi-field system is not supported yet)")
+        to_system = self._system_map()
+        rstart = self.pairs[0].rstart
         for p in self.pairs:
             E = p.jacobian_extra()
+            if self.own_slave_term:  # d f_S / du through u itself (DOLFINx assembles it in solid-only scenes)
+                E.axpy(1.0, p._mats["u"], structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
             E.diagonalScale(mask, mask)  # Dirichlet rows and columns stay DOLFINx's
             ai, aj, av = E.getValuesCSR()
             for i in np.flatnonzero(np.diff(ai)):
                 cols, vals = aj[ai[i]:ai[i + 1]], av[ai[i]:ai[i + 1]]
                 keep = vals != 0.0
                 if keep.any():
-                    A.setValues([rstart + i], cols[keep], vals[keep], addv=PETSc.InsertMode.ADD)
+                    A.setValues(to_system[[rstart + i]], to_system[cols[keep]], vals[keep], addv=PETSc.InsertMode.ADD)
             E.destroy()
         A.assemble()
         self.timers["jacobian"] += time.perf_counter() - t0

@@ -110,11 +110,17 @@ class Simulation:
         if scene.solid:
             self.physics.append(SolidPhysics(scene, solid_domain, self.integration, self.integrator))
         self.contact = None
-        if scene.contact:  # solid-only scenes (config refuses contact with a fluid): the slave term joins the
-            from .contact import Contact  # solid residual, the non-local terms come through the solver
+        if scene.contact:  # the non-local terms come through the solver (contributor)
+            from .contact import Contact
             solid = self.physics[-1]
-            self.contact = Contact(scene, solid)
-            solid.residuals[0] = solid.residuals[0] + self.contact.residual
+            # solid-only scenes: the slave term joins the solid residual form (on the solid mesh); coupled scenes
+            # integrate their forms on the parent mesh, so the contact assembles its slave term on the solid
+            # mesh itself and adds it to the solid block of the monolithic system
+            self.contact = Contact(scene, solid, own_slave_term=bool(scene.coupling))
+            if scene.coupling:
+                self.contact.check_not_wetted(self.parent)
+            else:
+                solid.residuals[0] = solid.residuals[0] + self.contact.residual
             self.physics.append(self.contact)
         self.by_name = {p.name: p for p in self.physics}
         self.coupling = None
@@ -136,6 +142,8 @@ class Simulation:
         self.solver = NonlinearSolver(residuals, unknowns, bcs, scene.petsc, jacobian=jacobian,
                                       contributors=[self.contact] if self.contact else (),
                                       entity_maps=self.integration.entity_maps or None)
+        if self.contact:
+            self.contact.attach(self.solver.problem.b, unknowns.index(self.by_name["solid"].displacement))
         self.evaluators = build_evaluators(scene, self.by_name, self.integration, self.coupling)
         if self.contact:
             self.evaluators.append(self.contact)

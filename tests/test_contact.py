@@ -292,7 +292,7 @@ def test_quantities_do_not_depend_on_the_rank_count(shared_tmp):
                  ("self-contact",), id="self-contact"),
     pytest.param("contact.pairs=[{slave: contact_upper}]", "contact.pairs[0].master", ("required key",),
                  id="missing-master"),
-    pytest.param("solid.displacement_degree=2", "solid.displacement_degree", ("contact needs 1",), id="p2"),
+    pytest.param("solid.displacement_degree=3", "solid.displacement_degree", ("contact needs 1 or 2",), id="p3"),
     pytest.param("solid.materials=[{kind: saint_venant_kirchhoff, domain: upper, density: 1.0, "
                  "youngs_modulus: 1.0, poisson_ratio: 0.3}]", "contact.pairs[0].master",
                  ("no solid material",), id="master-not-solid"),
@@ -307,10 +307,40 @@ def test_bad_contact_settings_are_rejected(override, path, words):
         assert word in info.value.message, info.value
 
 
-def test_contact_with_a_fluid_is_refused_for_now():
+def test_contact_on_a_builder_without_contact_surfaces_is_refused():
     with pytest.raises(ConfigError) as info:
         load_scene(CONFIGS / "turek_hron_fsi1.yaml", ("contact.pairs=[{slave: a, master: b}]", "contact.search_radius=1"))
-    assert info.value.path == "contact" and "not yet supported" in info.value.message
+    assert info.value.path == "contact" and "not yet supported on mesh builder" in info.value.message
+
+
+def test_contact_with_a_fluid_is_accepted_between_unwetted_solid_boundaries():
+    scene = load_scene(CONFIGS / "mitral_systole.yaml")
+    assert scene.fluid is not None and scene.coupling is not None
+    assert [(p.slave, p.master) for p in scene.contact.pairs] == [("contact_posterior", "contact_anterior")]
+
+
+def test_a_wetted_contact_surface_is_refused():
+    """A contact surface named as an FSI interface (here on top of its own interfaces) is refused."""
+    with pytest.raises(ConfigError) as info:
+        load_scene(CONFIGS / "mitral_systole.yaml",
+                   ("coupling.interfaces=[fsi_anterior, fsi_posterior, contact_anterior]",))
+    assert info.value.path == "contact.pairs[0].master" and "wetted by the fluid" in info.value.message, info.value
+
+
+P2 = ["solid.displacement_degree=2"]
+
+
+@pytest.mark.serial
+def test_p2_cylinder_on_block_matches_hertz():
+    """P2 displacement: slave points are all P2 nodes, the master the polyline through them, nodal (GLL)
+    quadrature. Measured: b +0.7 %, p0 +1.5 %, profile 3 %, force = load to 1e-14 (48 s: 8 Uzawa passes)."""
+    sim = run_scene(PLANE, P2)
+    err = hertz_errors(sim, R1, e_star((E1, NU1), (E_BLOCK, NU_BLOCK)))
+    assert abs(err["b"]) < 0.05 and abs(err["p0"]) < 0.05 and err["profile"] < 0.10, err
+    load, support = reactions(sim)
+    q = sim.records[-1].quantities
+    assert abs(q["contact_force_y"] - load) < 1e-6 * load and abs(support - load) < 1e-6 * load, (q, load, support)
+    assert -q["contact_min_gap"] < 1e-4 * 0.5 * q["contact_width"], q
 
 
 def test_contact_pressure_output_needs_contact():

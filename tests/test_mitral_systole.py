@@ -1,10 +1,12 @@
-"""The mitral systole scene (the seed's model, without leaflet contact yet) on its default mesh, run to
-t = 0.3 s, against the bands the seed and the literature it cites give (the geometry is new, so the
-numbers are compared with published ranges, not the seed's exact values):
+"""The mitral systole scene (the seed's model, with leaflet-leaflet contact inside the monolithic FSI system) on
+its default mesh, run to t = 0.3 s, against the bands the seed and the literature it cites give (the geometry is
+new, so the numbers are compared with published ranges, not the seed's exact values):
 
 - peak von Mises stress 0.25-0.6 MPa (the range of published mitral models the seed cites; seed 0.52 MPa);
 - peak Green strain 0.1-0.25 (seed 0.194; 14% measured ex vivo at 120 mmHg, 22% in vivo at 150 mmHg);
 - peak velocity magnitude in the ventricle 1.5-3.5 m/s (seed 2.39 m/s);
+- contact pressure positive and about an order of magnitude below the leaflet stress (seed 17.4 kPa against
+  521 kPa at 0.3 s), a contact zone growing with the ventricular pressure, no penetration;
 - strain higher towards the free edge than towards the annulus (seed; Chen et al. 2004): not yet (xfail).
 """
 import numpy as np
@@ -41,10 +43,10 @@ def test_leaflet_load_grows_with_the_ventricular_pressure(systole):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "not reproduced yet: without leaflet contact the strain peaks at the clamped annulus (mean largest principal "
-    "strain 0.048 within 5 mm of the annulus against 0.043 near the tips; max 0.171 in the fifth of the leaflet "
-    "next to the annulus, 0.081 in the fifth at the tip). Expected to change once contact supports the "
-    "coaptation zone: this test then passes and strict xfail makes it fail, so it is looked at again."))
+    "not reproduced: the strain peaks at the clamped annulus, with or without contact (with contact: mean largest "
+    "principal strain 0.047 within 5 mm of the annulus against 0.042 near the tips; without: 0.048 against 0.043). "
+    "Contact engages late (t = 0.195 s) and carries ~10 N/m; why the annulus dominates is not investigated yet. "
+    "If this starts passing, strict xfail makes it fail: look again."))
 def test_strain_is_higher_towards_the_free_edge_than_towards_the_annulus(systole):
     """Mean largest principal Green strain over the leaflet cells within 5 mm of the tip against those
     within 5 mm of the annulus, both leaflets."""
@@ -73,3 +75,103 @@ def test_strain_is_higher_towards_the_free_edge_than_towards_the_annulus(systole
     near_tip = mean_strain_near(edge_points(("tip_anterior", "tip_posterior")))
     near_annulus = mean_strain_near(edge_points(("annulus_anterior", "annulus_posterior")))
     assert near_tip > near_annulus > 0, (near_tip, near_annulus)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Leaflet-leaflet contact inside the monolithic FSI system
+# ---------------------------------------------------------------------------------------------------------
+PENETRATION_TOLERANCE = 1e-9  # m: 1e-6 of the leaflet thickness (measured: below 1e-10 m at every step)
+
+
+def _at(systole, t):
+    return next(r.quantities for r in systole.records if abs(r.time - t) < 1e-9)
+
+
+def test_contact_pressure_is_positive_and_about_an_order_of_magnitude_below_the_leaflet_stress(systole):
+    """Seed (Table 3 at 0.3 s): contact pressure 17.4 kPa against a von Mises peak of 521 kPa (a ratio 0.033)."""
+    q = systole.records[-1].quantities
+    assert q["contact_pressure_max"] > 0 and q["contact_pressure_min"] > 0 and q["contact_force"] > 0, q
+    ratio = q["contact_pressure_max"] / q["von_mises_max"]
+    assert 0.01 < ratio < 0.2, (q["contact_pressure_max"], q["von_mises_max"])
+
+
+def test_contact_zone_grows_with_the_ventricular_pressure(systole):
+    """The leaflets first move apart in the coaptation zone (the 2 um gap opens to 5.5 um by 0.155 s), then
+    close: contact engages at 0.195 s (measured), so at 0.1 s the zone is empty and from 0.2 s on it grows."""
+    q = {t: _at(systole, t) for t in (0.1, 0.2, 0.25, 0.3)}
+    widths = [q[t]["contact_width"] for t in (0.1, 0.2, 0.25, 0.3)]
+    forces = [q[t]["contact_force"] for t in (0.1, 0.2, 0.25, 0.3)]
+    assert widths[0] == 0.0 and forces[0] == 0.0, q[0.1]
+    assert 0 < widths[1] < widths[2] < widths[3] and 0 < forces[1] < forces[2] < forces[3], (widths, forces)
+    pressures = [q[t]["contact_pressure_max"] for t in (0.2, 0.25, 0.3)]
+    assert pressures[0] < pressures[1] < pressures[2], pressures
+
+
+def test_no_penetration_beyond_the_tolerance(systole):
+    gaps = [r.quantities["contact_min_gap"] for r in systole.records]
+    assert min(gaps) > -PENETRATION_TOLERANCE, min(gaps)
+
+
+def test_contact_pressure_is_written(systole):
+    values = systole.contact.pressure.x.array
+    assert systole.comm.allreduce(float(values.max(initial=0.0)), op=MPI.MAX) == pytest.approx(
+        systole.records[-1].quantities["contact_pressure_max"], rel=1e-12)
+    assert (systole.output_dir / "contact.xdmf").exists()
+
+
+def test_fsi_jacobian_with_contact_is_the_derivative_of_the_residual(systole):
+    """The contact entries sit in the solid block of the monolithic (kind="mpi") matrix at the block offset of
+    the displacement: a finite difference of the whole residual along a perturbation of the solid displacement
+    equals the Jacobian's action, and without the contact's own entries it does not."""
+    from petsc4py import PETSc
+    sim = systole
+    snes, problem, contact = sim.solver.snes, sim.solver.problem, sim.contact
+    x = problem.x.copy()
+    offsets = problem.b.getAttr("_blocks")[0]
+    k = sim.solver.unknowns.index(sim.by_name["solid"].displacement)
+    assert k > 0 and contact._local_offset == offsets[k]  # the displacement is not the first block
+    mask = contact._dirichlet_mask().getArray(readonly=True)
+    rng = np.random.default_rng(3 + sim.comm.rank)
+    dx = x.duplicate()
+    dx.set(0.0)
+    values = rng.standard_normal(len(mask)) * mask
+    dx.getArray()[offsets[k]:offsets[k + 1]] = values[:offsets[k + 1] - offsets[k]]
+    dx.scale(1e-9 / dx.norm(PETSc.NormType.INFINITY))
+    h = 1e-3
+    Fp, Fm = x.duplicate(), x.duplicate()
+    for sign, out in ((1.0, Fp), (-1.0, Fm)):
+        xs = x.copy()
+        xs.axpy(sign * h, dx)
+        snes.computeFunction(xs, out)
+    fd = Fp.copy()
+    fd.axpy(-1.0, Fm)
+    fd.scale(1.0 / (2 * h))
+    F = x.duplicate()
+    snes.computeFunction(x, F)  # also puts the state back into the functions
+    snes.computeJacobian(x, problem.A)
+    Jdx = x.duplicate()
+    problem.A.mult(dx, Jdx)
+    err = Jdx.copy()
+    err.axpy(-1.0, fd)
+    scale = fd.norm()
+    assert err.norm() < 1e-5 * scale, (err.norm(), scale)
+    # without the contact's entries (slave term through u, master couplings): clearly wrong
+    contributors, sim.solver.contributors = sim.solver.contributors, []
+    try:
+        snes.computeJacobian(x, problem.A)  # DOLFINx's blocks alone
+    finally:
+        sim.solver.contributors = contributors
+    without = x.duplicate()
+    problem.A.mult(dx, without)
+    without.axpy(-1.0, fd)
+    assert without.norm() > 1e-2 * scale, (without.norm(), scale)
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size == 1, reason="compares this rank count with a serial run")
+def test_contact_quantities_do_not_depend_on_the_rank_count(systole, shared_tmp):
+    serial = run_scene("mitral_systole", [], MPI.COMM_SELF, shared_tmp / f"serial{MPI.COMM_WORLD.rank}")
+    for t in (0.2, 0.25, 0.3):
+        a, b = _at(systole, t), _at(serial, t)
+        for name in ("contact_pressure_max", "contact_width", "contact_force", "von_mises_max"):
+            # measured: 1 and 2 ranks agree to ~1e-11
+            assert abs(a[name] - b[name]) <= 1e-7 * abs(b[name]), (t, name, a[name], b[name])

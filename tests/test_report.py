@@ -61,9 +61,10 @@ def _assert_nontrivial_png(path: Path):
 
 def test_figures_are_nontrivial_images(short_run):
     paths = write_figures(short_run, times=TIMES)
-    # the seed's Figure 2 at each time and Figure 3a at the last; no Figure 3b: this scene has no contact
+    # the seed's Figure 2 at each time, Figure 3a and Figure 3b (contact pressure: the scene has contact, which
+    # engages only at t = 0.195 s, so the pressure is zero at 0.02 s; the leaflets are drawn all the same)
     assert [p.name for p in paths] == ["flow_and_leaflet_stress_t0p01.png", "flow_and_leaflet_stress_t0p02.png",
-                                       "leaflets_von_mises_t0p02.png"]
+                                       "leaflets_von_mises_t0p02.png", "leaflets_contact_pressure_t0p02.png"]
     for path in paths:
         assert path.parent == short_run / FIGURE_FOLDER
         _assert_nontrivial_png(path)
@@ -102,7 +103,7 @@ def test_report_tables_hold_the_runs_values_and_embed_the_figures(short_run):
     report = write_report(short_run, times=TIMES)
     assert report == short_run / "report.md"
     text = report.read_text()
-    _check_tables_against_the_run(short_run, text, expect_contact=False)
+    _check_tables_against_the_run(short_run, text, expect_contact=True)  # zero: contact engages at 0.195 s
     # the seed reports 0.1, 0.2 and 0.3 s only: no seed rows at these times, and a note saying so
     assert not [r for r in _markdown_table(text, "Table 3") if r["source"] == "seed"]
     assert "The seed reports only t = 0.1, 0.2, 0.3 s" in text
@@ -110,12 +111,12 @@ def test_report_tables_hold_the_runs_values_and_embed_the_figures(short_run):
                  "leaflets_von_mises_t0p02.png"):
         assert f"]({FIGURE_FOLDER}/{name})" in text
     assert "rho |u| h / mu" in text.replace("ρ", "rho").replace("μ", "mu")
-    assert "Contact is not modelled yet" in text
+    assert "Contact pressure: from the contact pairs' columns" in text
 
 
 def test_a_contact_pressure_gets_its_figure_and_table_column(short_run, tmp_path):
-    """What a run with leaflet contact will write: contact_pressure (P1 on the solid mesh) in contact.h5 and its
-    extremes in the CSV. Made up here from the short run, positive on the leaflets' facing (coaptation) sides."""
+    """A nonzero contact pressure (P1 on the solid mesh) in contact.h5 and its extremes in the CSV, made up here
+    from the short run (which ends before contact engages), positive on the leaflets' facing sides."""
     results = tmp_path / "with_contact"
     shutil.copytree(short_run, results, ignore=shutil.ignore_patterns(FIGURE_FOLDER, "report.md"))
     with h5py.File(results / "solid.h5", "r") as solid, h5py.File(results / "contact.h5", "w") as contact:
