@@ -2,13 +2,16 @@
 # Parameters: the paper's Table 1 and section 2.3. Geometry: meshes/mitral_2d.py (adult anatomy, sources there).
 # Leaflet-leaflet contact (the paper's contact boundaries) is inside the monolithic FSI system: frictionless
 # node-to-segment on the P2 displacement (mitral_fsi/contact.py), augmented Lagrangian. Measured at refinement 0
-# (11233 dofs, 60 steps, one core, ~39 s): it reaches t = 0.3 s with no retry; 3.5 Newton iterations and 0.37 s
-# per step before contact, 10.7 (3-4 Uzawa passes) and 1.1 s per step with contact. Contact engages at
-# t = 0.195 s; contact pressure max 7.3 kPa at 0.2 s, 16.6 kPa at 0.3 s (seed, Table 3: 8.22 kPa at 0.1 s,
-# 13.3 kPa at 0.2 s, 17.4 kPa at 0.3 s), contact width 0.77 mm, force 9.7 N/m, penetration < 3e-11 m. At
-# t = 0.3 s: von Mises max 525 kPa, sigma_x max 618 kPa, eps_x max 0.165, speed max 2.08 m/s, traction
+# (11233 dofs, 60 steps): it reaches t = 0.3 s with no retry in 33 s on 1 core (25 s on 2 ranks); 3.5 Newton
+# iterations and 0.30 s per step before contact, 10.7 Newton iterations (3.9 Uzawa passes) and 0.90 s per step
+# with contact. Contact engages at t = 0.195 s; contact pressure max 0 / 7.34 kPa / 16.6 kPa at 0.1 / 0.2 / 0.3 s
+# (seed, Table 3: 8.22 / 13.3 / 17.4 kPa), at 0.3 s contact width 0.77 mm, force 9.7 N/m, penetration < 3e-11 m.
+# At t = 0.3 s: von Mises max 525 kPa, sigma_x max 618 kPa, eps_x max 0.165, speed max 2.08 m/s, traction
 # multipliers +-1.8e4 Pa (seed, Tables 3-4: 521 kPa, 583 kPa, 0.194, 2.39 m/s, +-1.76e4 Pa); the contact barely
-# moves the leaflet peaks (without contact: 524 kPa, 617 kPa). 1 and 2 ranks agree to ~1e-11. The apex pressure
+# moves the leaflet peaks (without contact: 524 kPa, 617 kPa). 1 and 2 ranks agree to ~1e-11. Refinement 1
+# (31179 dofs, 2 ranks, 72 s, no retry): contact from t = 0.19 s, pressure max 4.85 kPa at 0.2 s and 16.3 kPa at
+# 0.3 s, width 0.80 mm, force 9.9 N/m (the value at 0.3 s moves by 2%, the one at 0.2 s, just after first
+# contact, by a third); von Mises max 734 kPa (the leaflet stress peak is not mesh-converged). The apex pressure
 # inlet needs the backflow term (it is on by default for pressure boundaries): without it the flow blows up at
 # the apex at t = 0.234 s; without streamline diffusion the run stops at t = 0.06 s.
 name: mitral_systole
