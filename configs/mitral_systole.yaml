@@ -59,6 +59,7 @@ time:
   dt: 0.005                     # s
   end: 0.3                      # s (T)
 output:
+  report: true                  # figures (seed's Figures 2, 3) and report.md (Tables 3-4 next to the seed's)
   fields: [velocity, pressure, displacement, mesh_displacement, multipliers, von_mises, sigma_x, sigma_y, sigma_z,
            sigma_xy, eps_x, eps_y, eps_xy, speed, vorticity, cell_reynolds, contact_pressure]
 contact:

@@ -76,6 +76,10 @@ def main(argv: list[str] | None = None) -> int:
         except SimulationError as err:
             return fail(EXIT_SOLVE_FAILED, str(err))
         if comm.rank == 0:
+            if scene.output.report:
+                from .report import DEFAULT_TIMES, write_figures, write_report
+                times = tuple(t for t in DEFAULT_TIMES if t <= scene.time.end + 1e-12) or (scene.time.end,)
+                print(f"report: {write_report(simulation.output_dir, times=times, figures=write_figures(simulation.output_dir, times))}")
             print(f"results in {simulation.output_dir}")
         return 0
     except ConfigError as err:

@@ -367,6 +367,8 @@ class OutputConfig:
     fields: tuple[Literal[tuple(OUTPUT_FIELDS)], ...] = ()  # type: ignore[valid-type]
     every: int = field(default=1, metadata=rng(ge=1, doc="write fields every n-th step"))
     quantities: tuple[Quantity, ...] = ()
+    # after `mitral-fsi run`: figures and a Markdown report of Tables 3-4 (mitral scenes; mitral_fsi/report.py)
+    report: bool = False
 
     def __post_init__(self):
         names = [q.name for q in self.quantities]
