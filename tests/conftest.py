@@ -24,3 +24,26 @@ def run_scene(name: str, overrides=(), comm=MPI.COMM_WORLD, output_dir=None):
     simulation = Simulation(scene, comm, output_dir, quiet=True)
     simulation.run()
     return simulation
+
+
+def assert_build_is_deterministic(build, params):
+    """A gmsh builder gives the same nodes and triangles twice (gmsh only, on rank 0)."""
+    import gmsh
+    import numpy as np
+
+    if MPI.COMM_WORLD.rank != 0:
+        return
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        meshes = []
+        for _ in range(2):
+            gmsh.clear()
+            build(params, 0)
+            node_tags, coordinates, _ = gmsh.model.mesh.getNodes()
+            _, _, triangle_nodes = gmsh.model.mesh.getElements(2)
+            meshes.append((node_tags, coordinates, np.concatenate(triangle_nodes)))
+    finally:
+        gmsh.finalize()
+    for first, second in zip(*meshes, strict=True):
+        np.testing.assert_array_equal(first, second)

@@ -231,24 +231,30 @@ def test_solid_acceleration_adds_rho_times_acceleration_tested_with_eta():
     np.testing.assert_allclose(difference, rho_value * np.array([1.0 / 4.0, 1.0 / 3.0]), rtol=1e-12, atol=0.0)
 
 
-def test_stokes_limit_jacobian_is_symmetric():
-    """With a frozen zero convective velocity the linearised fluid system is the Stokes saddle point
-    [[A, B^T], [B, 0]] with A symmetric: the module's sign convention for the continuity residual (and the use
-    of ``convective_velocity`` in place of u) must make the assembled Jacobian symmetric, at a state u != 0."""
-    msh = mesh.create_unit_square(comm, 4, 4, mesh.CellType.triangle)
+def smooth_fluid_state(n):
+    """A non-trivial Taylor-Hood state on an n x n unit square: (mesh, w, (u, p), (v, q))."""
+    msh = mesh.create_unit_square(comm, n, n, mesh.CellType.triangle)
     W = taylor_hood_space(msh)
     w = fem.Function(W)
     w.sub(0).interpolate(lambda x: np.vstack((np.sin(2.0 * x[0] + x[1]), x[0] * x[1] ** 2)))
     w.sub(1).interpolate(lambda x: np.cos(x[0] * x[1]))
     u, p = ufl.split(w)
     v, q = ufl.TestFunctions(W)
+    return msh, w, (u, p), (v, q)
+
+
+def test_stokes_limit_jacobian_is_symmetric():
+    """With a frozen zero convective velocity the linearised fluid system is the Stokes saddle point
+    [[A, B^T], [B, 0]] with A symmetric: the module's sign convention for the continuity residual (and the use
+    of ``convective_velocity`` in place of u) must make the assembled Jacobian symmetric, at a state u != 0."""
+    msh, w, (u, p), (v, q) = smooth_fluid_state(4)
     rho = fem.Constant(msh, PETSc.ScalarType(1.0))
     mu = fem.Constant(msh, PETSc.ScalarType(0.1))
     frozen_zero_velocity = fem.Constant(msh, PETSc.ScalarType((0.0, 0.0)))
     residual = (fluid.momentum_residual(u, p, v, rho, mu, ufl.dx, convective_velocity=frozen_zero_velocity)
                 + fluid.continuity_residual(u, q, ufl.dx))
     jacobian = dolfinx.fem.petsc.assemble_matrix(
-        fem.form(ufl.derivative(residual, w, ufl.TrialFunction(W))))
+        fem.form(ufl.derivative(residual, w, ufl.TrialFunction(w.function_space))))
     jacobian.assemble()
     transpose = jacobian.copy()
     transpose.transpose()
@@ -481,13 +487,7 @@ def test_solid_jacobian_matches_finite_differences():
 
 
 def test_navier_stokes_jacobian_matches_finite_differences():
-    msh = mesh.create_unit_square(comm, 6, 6, mesh.CellType.triangle)
-    W = taylor_hood_space(msh)
-    w = fem.Function(W)
-    w.sub(0).interpolate(lambda x: np.vstack((np.sin(2.0 * x[0] + x[1]), x[0] * x[1] ** 2)))
-    w.sub(1).interpolate(lambda x: np.cos(x[0] * x[1]))
-    u, p = ufl.split(w)
-    v, q = ufl.TestFunctions(W)
+    msh, w, (u, p), (v, q) = smooth_fluid_state(6)
     rho = fem.Constant(msh, PETSc.ScalarType(1.3))
     mu = fem.Constant(msh, PETSc.ScalarType(0.1))
     residual = (fluid.momentum_residual(u, p, v, rho, mu, ufl.dx, velocity_rate=2.0 * u)

@@ -18,6 +18,7 @@ from mpi4py import MPI
 
 from mitral_fsi.meshes import mitral_2d
 from mitral_fsi.meshes.mitral_2d import CELL_TAGS, FACET_TAGS, Parameters
+from conftest import assert_build_is_deterministic
 
 comm = MPI.COMM_WORLD
 PARAMS = Parameters()
@@ -309,22 +310,7 @@ def test_aortic_tract_moved_off_the_septum():
 
 def test_build_is_deterministic():
     """Two builds give the same nodes and triangles (gmsh only, on rank 0)."""
-    if comm.rank != 0:
-        return
-    gmsh.initialize()
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        meshes = []
-        for _ in range(2):
-            gmsh.clear()
-            mitral_2d.build(PARAMS, 0)
-            node_tags, coordinates, _ = gmsh.model.mesh.getNodes()
-            _, _, triangle_nodes = gmsh.model.mesh.getElements(2)
-            meshes.append((node_tags, coordinates, np.concatenate(triangle_nodes)))
-    finally:
-        gmsh.finalize()
-    for first, second in zip(*meshes, strict=True):
-        np.testing.assert_array_equal(first, second)
+    assert_build_is_deterministic(mitral_2d.build, PARAMS)
 
 
 @pytest.mark.parametrize("invalid", [

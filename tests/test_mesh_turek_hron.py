@@ -20,6 +20,7 @@ from mpi4py import MPI
 
 from mitral_fsi.meshes import turek_hron
 from mitral_fsi.meshes.turek_hron import CELL_TAGS, FACET_TAGS, Parameters
+from conftest import assert_build_is_deterministic
 
 comm = MPI.COMM_WORLD
 PARAMS = Parameters()
@@ -167,22 +168,7 @@ def test_refinement_quadruples_the_cells(mesh_data):
 
 def test_build_is_deterministic():
     """Two builds give the same nodes and triangles (gmsh only, on rank 0)."""
-    if comm.rank != 0:
-        return
-    gmsh.initialize()
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        meshes = []
-        for _ in range(2):
-            gmsh.clear()
-            turek_hron.build(PARAMS, 0)
-            node_tags, coordinates, _ = gmsh.model.mesh.getNodes()
-            _, _, triangle_nodes = gmsh.model.mesh.getElements(2)
-            meshes.append((node_tags, coordinates, np.concatenate(triangle_nodes)))
-    finally:
-        gmsh.finalize()
-    for first, second in zip(*meshes):
-        np.testing.assert_array_equal(first, second)
+    assert_build_is_deterministic(turek_hron.build, PARAMS)
 
 
 @pytest.mark.parametrize(
