@@ -47,3 +47,43 @@ def assert_build_is_deterministic(build, params):
         gmsh.finalize()
     for first, second in zip(*meshes, strict=True):
         np.testing.assert_array_equal(first, second)
+
+
+def build_mesh_data(build, params, refinement: int):
+    """A builder's mesh as dolfinx MeshData on all ranks, ghosted by shared facets (interior-facet integrals and
+    both cells of an owned facet in parallel). A build error on rank 0 is raised on every rank, so no rank
+    waits in model_to_mesh."""
+    import gmsh
+    from dolfinx import mesh
+    from dolfinx.io import gmsh as gmshio
+
+    comm = MPI.COMM_WORLD
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        build_error = None
+        if comm.rank == 0:
+            gmsh.model.add("builder_test")
+            try:
+                build(params, refinement)
+            except Exception as error:
+                build_error = error
+        build_error = comm.bcast(build_error, root=0)
+        if build_error is not None:
+            raise build_error
+        partitioner = mesh.create_cell_partitioner(mesh.GhostMode.shared_facet, 2)
+        data = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=2, partitioner=partitioner)
+    finally:
+        gmsh.finalize()
+    data.mesh.topology.create_connectivity(1, 2)
+    return data
+
+
+def assert_contact_pressure_written(simulation):
+    """The contact pressure field's maximum is the CSV's contact_pressure_max, and contact.xdmf exists."""
+    import pytest
+
+    values = simulation.contact.pressure.x.array
+    assert simulation.comm.allreduce(float(values.max(initial=0.0)), op=MPI.MAX) == pytest.approx(
+        simulation.records[-1].quantities["contact_pressure_max"], rel=1e-12)
+    assert (simulation.output_dir / "contact.xdmf").exists()

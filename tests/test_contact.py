@@ -14,7 +14,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 from dolfinx import fem, la
 
-from conftest import CONFIGS, run_scene
+from conftest import CONFIGS, run_scene, assert_contact_pressure_written
 from mitral_fsi.config import load_scene
 from mitral_fsi.schema import ConfigError
 
@@ -152,10 +152,7 @@ def test_separated_bodies_stay_separated():
 
 
 def test_contact_pressure_field_is_written(plane):
-    values = plane.contact.pressure.x.array
-    assert plane.comm.allreduce(float(values.max(initial=0.0)), op=MPI.MAX) == pytest.approx(
-        plane.records[-1].quantities["contact_pressure_max"], rel=1e-12)
-    assert (plane.output_dir / "contact.xdmf").exists()
+    assert_contact_pressure_written(plane)
 
 
 # ---------------------------------------------------------------------------------------------------------

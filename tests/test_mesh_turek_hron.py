@@ -10,17 +10,15 @@ import dolfinx_solver  # noqa: F401  (initialises MPI/PETSc before dolfinx)
 
 import math
 
-import gmsh
 import numpy as np
 import pytest
 import ufl
 from dolfinx import fem, mesh
-from dolfinx.io import gmsh as gmshio
 from mpi4py import MPI
 
 from mitral_fsi.meshes import turek_hron
 from mitral_fsi.meshes.turek_hron import CELL_TAGS, FACET_TAGS, Parameters
-from conftest import assert_build_is_deterministic
+from conftest import assert_build_is_deterministic, build_mesh_data
 
 comm = MPI.COMM_WORLD
 PARAMS = Parameters()
@@ -29,23 +27,7 @@ CHORD_SIZE_FACTOR = 1.5
 
 
 def mesh_from_builder(params: Parameters, refinement: int):
-    """The builder's mesh as dolfinx MeshData, ghosted by shared facets so dS integrals work in parallel."""
-    gmsh.initialize()
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        build_error = None
-        if comm.rank == 0:
-            try:
-                turek_hron.build(params, refinement)
-            except Exception as error:  # re-raised on every rank below, so no rank waits in model_to_mesh
-                build_error = error
-        build_error = comm.bcast(build_error, root=0)
-        if build_error is not None:
-            raise build_error
-        partitioner = mesh.create_cell_partitioner(mesh.GhostMode.shared_facet, 2)
-        return gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=2, partitioner=partitioner)
-    finally:
-        gmsh.finalize()
+    return build_mesh_data(turek_hron.build, params, refinement)
 
 
 @pytest.fixture(scope="module")

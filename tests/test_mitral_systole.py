@@ -14,7 +14,7 @@ import pytest
 from mpi4py import MPI
 from dolfinx import mesh as dmesh
 
-from conftest import run_scene
+from conftest import run_scene, assert_contact_pressure_written
 
 
 @pytest.fixture(scope="module")
@@ -113,10 +113,7 @@ def test_no_penetration_beyond_the_tolerance(systole):
 
 
 def test_contact_pressure_is_written(systole):
-    values = systole.contact.pressure.x.array
-    assert systole.comm.allreduce(float(values.max(initial=0.0)), op=MPI.MAX) == pytest.approx(
-        systole.records[-1].quantities["contact_pressure_max"], rel=1e-12)
-    assert (systole.output_dir / "contact.xdmf").exists()
+    assert_contact_pressure_written(systole)
 
 
 def test_fsi_jacobian_with_contact_is_the_derivative_of_the_residual(systole):
