@@ -59,6 +59,17 @@ time:
   dt: 0.005                     # s
   end: 0.3                      # s (T)
 output:
+  quantities:
+    # the radial (annulus-to-free-edge) Green strain and Cauchy stress, through-thickness means in 10 bands
+    # from the annulus (0) to the tip (9): mesh-converged where the clamped corners' peaks are not
+    - {kind: radial_profile, name: anterior_radial, domain: anterior_leaflet, base: [annulus_anterior],
+       free_edge: [tip_anterior]}
+    - {kind: radial_profile, name: posterior_radial, domain: posterior_leaflet, base: [annulus_posterior],
+       free_edge: [tip_posterior]}
+    # the flow behind the posterior leaflet (the seed's recirculation, Figure 2): a cut across the ventricle
+    # 4.7 mm below the tips, from the posterior wall (x = -26.52 mm there) to the valve's centre line; forward
+    # is up, towards the leaflet
+    - {kind: line_flux, name: posterior_pocket_flux, start: [-0.0265, -0.016], end: [-0.013, -0.016]}
   report: true                  # figures (seed's Figures 2, 3) and report.md (Tables 3-4 next to the seed's)
   fields: [velocity, pressure, displacement, mesh_displacement, multipliers, von_mises, sigma_x, sigma_y, sigma_z,
            sigma_xy, eps_x, eps_y, eps_xy, speed, vorticity, cell_reynolds, contact_pressure]

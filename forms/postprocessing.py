@@ -41,3 +41,14 @@ def vorticity(u, mesh_displacement=None):
 def cell_reynolds_number(u, rho, mu, cell_size):
     """rho |u| h / mu."""
     return rho * ufl.sqrt(ufl.inner(u, u)) * cell_size / mu
+
+
+def directional_strain_and_stress(d, material, direction):
+    """(t.E t, n.sigma n) along the unit reference direction t: the Green strain along t and the Cauchy
+    normal stress on the current direction n = F t / |F t| (the same material fibre, carried by the motion)."""
+    F = deformation_gradient(d)
+    E = green_lagrange_strain(F)
+    sigma = cauchy_from_second_piola(F, material.second_piola_kirchhoff(E))
+    current = F * direction
+    n = current / ufl.sqrt(ufl.inner(current, current))
+    return ufl.inner(direction, E * direction), ufl.inner(n, sigma * n)

@@ -352,7 +352,47 @@ class PointValue:
     kind: Literal["point_value"] = "point_value"
 
 
-Quantity = FluidForce | PointValue
+@dataclass(frozen=True)
+class RadialProfile:
+    """Radial (base-to-free-edge) Green strain and Cauchy stress of one solid body, averaged over bands.
+
+    The radial coordinate phi is harmonic in the body's reference configuration, 0 on ``base`` and 1 on
+    ``free_edge``: in a strip of constant thickness (a leaflet) its level lines are the cross-sections, phi is
+    the normalised distance along the strip and grad phi its radial direction t. Each step writes, per band
+    k of ``bands`` equal phi intervals (k = 0 at the base), the area means of the radial Green strain t.E t
+    and of the radial Cauchy stress n.sigma n (n = F t / |F t|, the radial direction carried to the current
+    configuration): through-thickness (membrane) means, finite where the clamped corners make the peak values
+    grow without bound under refinement. Columns: <name>_strain_<k>, <name>_stress_<k>."""
+
+    name: str
+    domain: str
+    base: tuple[str, ...]
+    free_edge: tuple[str, ...]
+    bands: int = field(default=10, metadata=rng(ge=2, le=100))
+    kind: Literal["radial_profile"] = "radial_profile"
+
+
+@dataclass(frozen=True)
+class LineFlux:
+    """Fluid volume flux per unit depth (m^2/s) through the straight cut from ``start`` to ``end`` in the current
+    configuration, positive along n, the cut's direction turned 90 degrees counter-clockwise (a cut drawn
+    left to right counts upward flow). Columns: <name> (net), <name>_forward and <name>_backward (the integrals
+    of max(u.n, 0) and max(-u.n, 0): both directions through one cut mean the flow turns back, e.g. in a
+    recirculation) and <name>_forward_at, <name>_backward_at: their flux-weighted mean distance from
+    ``start`` (m; 0 where that part is zero). Sample points outside the current fluid count nothing."""
+
+    name: str
+    start: tuple[float, float]
+    end: tuple[float, float]
+    samples: int = field(default=200, metadata=rng(ge=10, le=100000, doc="midpoint-rule points along the cut"))
+    kind: Literal["line_flux"] = "line_flux"
+
+    def __post_init__(self):
+        if self.start == self.end:
+            raise ConfigError("end", "the cut needs two distinct points")
+
+
+Quantity = FluidForce | PointValue | RadialProfile | LineFlux
 OUTPUT_FIELDS = {"velocity": "fluid", "pressure": "fluid", "displacement": "solid",
                  "mesh_displacement": "ale", "multipliers": "coupling", "contact_pressure": "contact",
                  # derived, cell-wise (mitral_fsi/derived.py); each also gets <name>_min/_max CSV columns
@@ -532,6 +572,17 @@ def check_scene(scene: Scene) -> None:
                 raise ConfigError(f"{path}.field", f"{q.field!r} needs the {OUTPUT_FIELDS[q.field]} physics")
             if (q.field == "pressure") != (q.component == "scalar"):
                 raise ConfigError(f"{path}.component", "pressure has component 'scalar'; vectors have 'x' or 'y'")
+        elif isinstance(q, RadialProfile):
+            if scene.solid is None:
+                raise ConfigError(path, "radial_profile needs the solid physics")
+            solid_domains = [m.domain for m in scene.solid.materials]
+            if q.domain not in solid_domains:
+                raise ConfigError(f"{path}.domain", f"{q.domain!r} is not a domain of solid.materials; allowed: "
+                                  f"{', '.join(solid_domains)}")
+            _check_names(q.base, facets, f"{path}.base", "facet tag")
+            _check_names(q.free_edge, facets, f"{path}.free_edge", "facet tag")
+        elif isinstance(q, LineFlux) and scene.fluid is None:
+            raise ConfigError(path, "line_flux needs the fluid physics")
 
 
 def as_plain_data(scene: Scene) -> dict:

@@ -9,9 +9,11 @@ from mpi4py import MPI
 
 import numpy as np
 import ufl
-from dolfinx import fem, geometry
+from dolfinx import fem, geometry, la
+from dolfinx.fem.petsc import LinearProblem
 
-from .config import FluidForce, PointValue, Scene
+from mitral_fsi.forms.postprocessing import directional_strain_and_stress
+from .config import FluidForce, LineFlux, PointValue, RadialProfile, Scene
 from .schema import ConfigError
 
 _COMPONENT = {"x": 0, "y": 1, "scalar": 0}
@@ -88,6 +90,153 @@ class PointValueEvaluator:
         return {self.names[0]: self.comm.bcast(value, root=self.owner)}
 
 
+class RadialProfileEvaluator:
+    """Band means of the radial Green strain and Cauchy stress of one solid body (config.RadialProfile)."""
+
+    def __init__(self, quantity: RadialProfile, solid, path: str):
+        domain = solid.domain
+        msh = domain.mesh
+        self.comm = msh.comm
+        self.bands = quantity.bands
+        self.names = tuple(f"{quantity.name}_{what}_{k}" for what in ("strain", "stress") for k in range(self.bands))
+        tdim = msh.topology.dim
+        body_cells = domain.cell_tags.find(domain.cell_ids[quantity.domain])
+        dx = ufl.Measure("dx", domain=msh, subdomain_data=domain.cell_tags,
+                         metadata={"quadrature_degree": 4})(domain.cell_ids[quantity.domain])
+        # the radial coordinate: harmonic on the body, 0 on the base, 1 on the free edge; every dof off the
+        # body (a dof is on it if any rank has a body cell around it) is held at 0
+        V = fem.functionspace(msh, ("Lagrange", solid.V.ufl_element().embedded_superdegree))
+        on_body = fem.Function(V)
+        on_body.x.array[V.dofmap.list[body_cells].ravel()] = 1.0
+        on_body.x.scatter_reverse(la.InsertMode.add)
+        on_body.x.scatter_forward()
+        off_body = np.flatnonzero(on_body.x.array == 0.0).astype(np.int32)
+        f_to_c = msh.topology.connectivity(tdim - 1, tdim)
+
+        def body_facets(names, key):
+            facets = domain.facets(names)
+            facets = np.array([f for f in facets if np.isin(f_to_c.links(f), body_cells).any()], dtype=np.int32)
+            if self.comm.allreduce(len(facets), op=MPI.SUM) == 0:
+                raise ConfigError(f"{path}.{key}", f"none of the facets {list(names)} bounds {quantity.domain!r}")
+            return fem.locate_dofs_topological(V, tdim - 1, facets)
+
+        zero, one = fem.Function(V), fem.Function(V)
+        one.x.array[:] = 1.0
+        bcs = [fem.dirichletbc(zero, body_facets(quantity.base, "base")), fem.dirichletbc(zero, off_body),
+               fem.dirichletbc(one, body_facets(quantity.free_edge, "free_edge"))]
+        phi, q = ufl.TrialFunction(V), ufl.TestFunction(V)
+        # the zero term over the whole mesh puts the off-body dofs' diagonal into the sparsity (their rows
+        # become the Dirichlet rows); a Constant, so that UFL does not simplify it away
+        laplace = ufl.inner(ufl.grad(phi), ufl.grad(q)) * dx + fem.Constant(msh, 0.0) * phi * q * ufl.dx(domain=msh)
+        problem = LinearProblem(laplace, fem.Constant(msh, 0.0) * q * dx,
+                                bcs=bcs, petsc_options_prefix=f"radial_profile_{quantity.name}_",
+                                petsc_options={"ksp_type": "preonly", "pc_type": "lu",
+                                               "pc_factor_mat_solver_type": "mumps"})
+        self.radial_coordinate = problem.solve()
+        gradient = ufl.grad(self.radial_coordinate)
+        direction = gradient / ufl.max_value(ufl.sqrt(ufl.inner(gradient, gradient)), 1e-300)
+        law, _ = solid.materials[quantity.domain]
+        local = type(law)(float(law.lame_lambda.value), float(law.shear_modulus.value))
+        strain, stress = directional_strain_and_stress(solid.displacement, local, direction)
+        cell = ufl.TestFunction(fem.functionspace(msh, ("DG", 0)))
+        self._forms = [fem.form(strain * cell * dx), fem.form(stress * cell * dx)]
+        # the band of each owned body cell, by the mean of phi over the cell (fixed: phi is referential)
+        n_owned = msh.topology.index_map(tdim).size_local
+        self._cells = body_cells[body_cells < n_owned]
+        area = fem.assemble_vector(fem.form(cell * dx)).array[self._cells]
+        mean_phi = fem.assemble_vector(fem.form(self.radial_coordinate * cell * dx)).array[self._cells] / area
+        self._band = np.clip((mean_phi * self.bands).astype(int), 0, self.bands - 1)
+        self._band_area = self.comm.allreduce(np.bincount(self._band, weights=area, minlength=self.bands), op=MPI.SUM)
+
+    def __call__(self) -> dict[str, float]:
+        means = []
+        for form in self._forms:
+            integrals = fem.assemble_vector(form).array[self._cells]
+            totals = self.comm.allreduce(np.bincount(self._band, weights=integrals, minlength=self.bands), op=MPI.SUM)
+            means.extend(totals / self._band_area)
+        return dict(zip(self.names, (float(v) for v in means)))
+
+
+def evaluate_at_points(function: fem.Function, points: np.ndarray, tree) -> tuple[np.ndarray, np.ndarray]:
+    """(values, found) of ``function`` at reference ``points`` (n, 3), the same on every rank: each point is
+    evaluated on the lowest rank owning a cell that contains it; ``found`` is False outside the mesh."""
+    msh = function.function_space.mesh
+    comm = msh.comm
+    n_owned = msh.topology.index_map(msh.topology.dim).size_local
+    colliding = geometry.compute_colliding_cells(msh, geometry.compute_collisions_points(tree, points), points)
+    cells = np.full(len(points), -1, dtype=np.int32)
+    for i in range(len(points)):
+        links = colliding.links(i)
+        links = links[links < n_owned]
+        if len(links):
+            cells[i] = links[0]
+    owner = np.where(cells >= 0, comm.rank, comm.size).astype(np.int32)
+    comm.Allreduce(MPI.IN_PLACE, owner, op=MPI.MIN)
+    mine = (cells >= 0) & (owner == comm.rank)
+    size = max(1, int(np.prod(function.function_space.value_shape)))
+    values = np.zeros((len(points), size))
+    if mine.any():
+        values[mine] = np.asarray(function.eval(points[mine], cells[mine])).reshape(-1, size)
+    comm.Allreduce(MPI.IN_PLACE, values, op=MPI.SUM)
+    return values, owner < comm.size
+
+
+class LineFluxEvaluator:
+    """Fluid volume flux through a straight cut of the current configuration (config.LineFlux)."""
+
+    MAX_INVERSION_ITERATIONS = 30
+
+    def __init__(self, quantity: LineFlux, fluid, path: str):
+        self.velocity, self.mesh_displacement = fluid.velocity, fluid.mesh_displacement
+        self.names = tuple(f"{quantity.name}{suffix}" for suffix in
+                           ("", "_forward", "_backward", "_forward_at", "_backward_at"))
+        start, end = np.asarray(quantity.start, float), np.asarray(quantity.end, float)
+        self.length = float(np.linalg.norm(end - start))
+        direction = (end - start) / self.length
+        self.normal = np.array([-direction[1], direction[0]])
+        self.distance = (np.arange(quantity.samples) + 0.5) / quantity.samples * self.length  # midpoint rule
+        self.points = np.zeros((quantity.samples, 3))
+        self.points[:, :2] = start + self.distance[:, None] * direction
+        msh = fluid.velocity.function_space.mesh
+        self.tree = geometry.bb_tree(msh, msh.topology.dim)
+        _, found = evaluate_at_points(self.velocity, self.points, self.tree)
+        if not found.any():
+            raise ConfigError(path, f"the cut from {list(quantity.start)} to {list(quantity.end)} does not cross "
+                              "the fluid domain")
+
+    def _reference_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """The reference points X with X + w(X) = x for the cut's points x (fixed point X <- x - w(X), a
+        contraction while |grad w| < 1, which the mesh-Jacobian check keeps far from failing here)."""
+        if self.mesh_displacement is None:
+            return self.points, np.ones(len(self.points), dtype=bool)
+        X = self.points.copy()
+        for _ in range(self.MAX_INVERSION_ITERATIONS):
+            w, found = evaluate_at_points(self.mesh_displacement, X, self.tree)
+            update = self.points.copy()
+            update[:, :2] -= w[:, :2]
+            update[~found] = X[~found]
+            change = np.max(np.linalg.norm(update - X, axis=1))
+            X = update
+            if change <= 1e-12 * self.length:
+                break
+        _, found = evaluate_at_points(self.mesh_displacement, X, self.tree)
+        return X, found
+
+    def __call__(self) -> dict[str, float]:
+        X, found = self._reference_points()
+        u, inside = evaluate_at_points(self.velocity, X, self.tree)
+        normal_velocity = np.where(found & inside, u[:, :2] @ self.normal, 0.0)
+        weight = self.length / len(self.points)
+        forward, backward = np.maximum(normal_velocity, 0.0), np.maximum(-normal_velocity, 0.0)
+        q_forward, q_backward = float(forward.sum() * weight), float(backward.sum() * weight)
+
+        def centre(part, total):
+            return float((part * self.distance).sum() * weight / total) if total > 0 else 0.0
+
+        return dict(zip(self.names, (q_forward - q_backward, q_forward, q_backward, centre(forward, q_forward),
+                                     centre(backward, q_backward))))
+
+
 def build_evaluators(scene: Scene, physics_by_name: dict, integration, coupling=None) -> list:
     evaluators = []
     entity_maps = integration.entity_maps or None
@@ -98,4 +247,8 @@ def build_evaluators(scene: Scene, physics_by_name: dict, integration, coupling=
             owner = physics_by_name[{"velocity": "fluid", "pressure": "fluid", "displacement": "solid",
                                      "mesh_displacement": "ale"}[q.field]]
             evaluators.append(PointValueEvaluator(q, owner.field(q.field), f"output.quantities[{i}]"))
+        elif isinstance(q, RadialProfile):
+            evaluators.append(RadialProfileEvaluator(q, physics_by_name["solid"], f"output.quantities[{i}]"))
+        elif isinstance(q, LineFlux):
+            evaluators.append(LineFluxEvaluator(q, physics_by_name["fluid"], f"output.quantities[{i}]"))
     return evaluators

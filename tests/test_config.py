@@ -303,7 +303,7 @@ NOT_ALLOWED_CHOICES = [
     case("cfd1", "output.quantities.0.component", "z", "output.quantities[0].component", "allowed: 'x', 'y'",
          id="force-component"),
     case("cfd1", "output.quantities.0.kind", "integral", "output.quantities[0].kind",
-         "allowed: fluid_force, point_value", id="quantity-kind"),
+         "allowed: fluid_force, point_value, radial_profile, line_flux", id="quantity-kind"),
 ]
 
 MESH_NAMES = [
@@ -416,6 +416,20 @@ OUTPUTS = [
          "output.quantities[1].component", "pressure has component 'scalar'", id="pressure-with-component-x"),
     case("csm1", "output.quantities.1.component", "scalar", "output.quantities[1].component",
          "vectors have 'x' or 'y'", id="displacement-with-component-scalar"),
+    case("csm1", "output.quantities.1", {"kind": "radial_profile", "name": "flag", "domain": "fluid",
+                                         "base": ["flag_clamp"], "free_edge": ["flag_interface"]},
+         "output.quantities[1].domain", "'fluid' is not a domain of solid.materials", "allowed: flag",
+         id="radial-profile-of-a-non-solid-domain"),
+    case("csm1", "output.quantities.1", {"kind": "radial_profile", "name": "flag", "domain": "flag",
+                                         "base": ["flag_clamp"], "free_edge": ["flag_tip"]},
+         "output.quantities[1].free_edge[0]", "no facet tag 'flag_tip'", id="radial-profile-unknown-free-edge"),
+    case("csm1", "output.quantities.1", {"kind": "radial_profile", "name": "flag", "domain": "flag", "bands": 1,
+                                         "base": ["flag_clamp"], "free_edge": ["flag_interface"]},
+         "output.quantities[1].bands", ">= 2", id="radial-profile-one-band"),
+    case("csm1", "output.quantities.1", {"kind": "line_flux", "name": "q", "start": [0, 0], "end": [1, 0]},
+         "output.quantities[1]", "line_flux needs the fluid physics", id="line-flux-in-csm1"),
+    case("cfd1", "output.quantities.1", {"kind": "line_flux", "name": "q", "start": [0.3, 0.1], "end": [0.3, 0.1]},
+         "output.quantities[1].end", "two distinct points", id="line-flux-of-one-point"),
 ]
 
 MESH_PARAMETERS = [
