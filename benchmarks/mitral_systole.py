@@ -1,5 +1,7 @@
 """Speed/accuracy of the mitral systole scene: mesh refinement and time step against the peak values at
-t = 0.3 s (the seed's Table 3/4 maxima) and the cost per step.
+t = 0.3 s (the seed's Table 3/4 maxima) and the cost per step; a second table holds the measures that do
+converge under refinement where the peaks (at the clamped corners) do not: band means of the radial leaflet
+strain and stress (output.quantities radial_profile) and the flux through the cut behind the posterior leaflet.
 
     .venv/bin/python benchmarks/mitral_systole.py [--cases 0:0.005 1:0.005 0:0.0025 ...]
     .venv/bin/mpiexec -n 2 .venv/bin/python benchmarks/mitral_systole.py
@@ -28,7 +30,7 @@ def main():
     parser.add_argument("--output", default="results/benchmarks/mitral")
     args = parser.parse_args()
     comm = MPI.COMM_WORLD
-    rows = []
+    rows, converging = [], []
     for case in args.cases:
         level, dt = case.split(":")
         scene = load_scene(SCENE, (f"mesh.refinement={level}", f"time.dt={dt}"))
@@ -45,6 +47,7 @@ def main():
         rows.append(f"| {level} | {dt} | {simulation.total_dofs()} | {len(records)} | "
                     f"{statistics.mean(r.newton_iterations for r in records):.2f} | "
                     f"{statistics.mean(r.wall_time for r in records):.2f} | {wall:.0f} | {peaks} | {status} |")
+        converging.append(f"| {level} | {dt} | " + " | ".join(_converging(q)) + " |")
         if comm.rank == 0:
             print(rows[-1], flush=True)
     if comm.rank == 0:
@@ -52,6 +55,24 @@ def main():
               + " | ".join(PEAKS) + " | end |\n|" + "---|" * (8 + len(PEAKS)))
         print("\n".join(rows))
         print("| seed (COMSOL) | BDF 1-4 | 9876 | | | | | " + " | ".join(f"{SEED[k]:.4g}" for k in PEAKS) + " | |")
+        print("\nat t = 0.3 s; radial strain bands 0 (annulus) / 8 (coaptation zone) / mean of 10, radial stress "
+              "mean (kPa); pocket: backward / forward flux\n| refinement | dt s | anterior strain | posterior strain | "
+              "anterior stress | posterior stress | pocket backward/forward |\n|" + "---|" * 7)
+        print("\n".join(converging))
+
+
+def _converging(q: dict) -> list[str]:
+    if not q:
+        return ["", "", "", "", ""]
+    cells = []
+    for what in ("strain", "stress"):
+        for leaflet in ("anterior", "posterior"):
+            bands = [q[f"{leaflet}_radial_{what}_{k}"] for k in range(10)]
+            cells.append(f"{bands[0]:.4f} / {bands[8]:.4f} / {statistics.mean(bands):.4f}" if what == "strain"
+                         else f"{statistics.mean(bands) / 1e3:.1f}")
+    forward, backward = q["posterior_pocket_flux_forward"], q["posterior_pocket_flux_backward"]
+    cells.append(f"{backward / forward:.3f}" if forward > 0 else "")
+    return cells
 
 
 if __name__ == "__main__":

@@ -403,6 +403,24 @@ class ContactPair:
         data = np.concatenate(self.comm.allgather(data))
         return data[np.argsort(data[:, 0])]
 
+    def face_profile(self):
+        """All slave nodes on every rank, ordered along the face, as columns (s, x, y, p, g, far): s the
+        position along the face's principal direction in the reference configuration (m, from 0), x, y the
+        deformed position, p the contact pressure, g the gap (meaningless where far: no master segment within
+        the search radius)."""
+        g, raw, xdef = self.nodal()
+        own = self.slave["nodes"] < self.n_own
+        far = self.state["far"]
+        data = np.column_stack((self.X[self.slave["nodes"]], xdef, np.where(far, 0.0, np.maximum(raw, 0.0)), g,
+                                far.astype(float)))[own]
+        data = np.concatenate(self.comm.allgather(data))
+        centred = data[:, :2] - data[:, :2].mean(axis=0)
+        direction = np.linalg.svd(centred, full_matrices=False)[2][0]
+        direction *= np.sign(direction[np.argmax(np.abs(direction))])  # the same on any rank count
+        position = centred @ direction
+        order = np.argsort(position, kind="stable")
+        return np.column_stack((position - position.min(), data[:, 2:]))[order]
+
     def quantities(self):
         g, raw, xdef = self.nodal()
         nodes, st = self.slave["nodes"], self.state

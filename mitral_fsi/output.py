@@ -57,12 +57,41 @@ class QuantityTable:
             self._file.flush()
 
     def append(self, row: dict) -> None:
+        self.extend([row])
+
+    def extend(self, rows: list[dict]) -> None:
+        """Writes the rows, then flushes and syncs once."""
         if self._file is None:
             return
-        self._writer.writerow({k: (f"{v:.16e}" if isinstance(v, float) else v) for k, v in row.items()})
+        for row in rows:
+            self._writer.writerow({k: (f"{v:.16e}" if isinstance(v, float) else v) for k, v in row.items()})
         self._file.flush()
         os.fsync(self._file.fileno())
 
     def close(self) -> None:
         if self._file is not None:
             self._file.close()
+
+
+class ContactProfileWriter:
+    """``contact_profile.csv``: the contact pressure and gap at every slave node (the P2 mid-edge nodes too)
+    at each field output, ordered along the face, with the deformed position (ParaView: CSV reader, Table To
+    Points on x, y). The XDMF contact_pressure is a field of the whole solid mesh at its vertices; this is the
+    pressure on the contact line itself, the seed's Figure 3b."""
+
+    COLUMNS = ["time", "slave", "position", "x", "y", "contact_pressure", "gap"]
+
+    def __init__(self, path: Path, contact):
+        self.contact = contact
+        self.table = QuantityTable(path, self.COLUMNS, contact.comm)
+
+    def write(self, t: float) -> None:
+        rows = []
+        for pair in self.contact.pairs:
+            for position, x, y, pressure, gap, far in pair.face_profile():  # collective
+                rows.append({"time": t, "slave": pair.slave_name, "position": position, "x": x, "y": y,
+                             "contact_pressure": pressure, "gap": "" if far else gap})
+        self.table.extend(rows)
+
+    def close(self) -> None:
+        self.table.close()

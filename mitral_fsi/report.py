@@ -296,8 +296,8 @@ def _time_label(t: float) -> str:
 
 def write_figures(results_dir, times=DEFAULT_TIMES) -> list[Path]:
     """PNGs in ``results_dir/figures``: for each time the flow and the leaflet stress (the seed's Figure 2),
-    the deformed leaflets at the last time (Figure 3a) and, if the run has a contact pressure, the contact
-    pressure on the leaflets at the last time (Figure 3b). Each time is the stored step nearest to it.
+    the deformed leaflets at the last time (Figure 3a) and, if the run wrote a contact profile, the contact
+    pressure on the contact face at the last time and along it at each time (Figure 3b). Each time is the stored step nearest to it.
     Every frame has its own colour ranges (as the seed's frames (a)-(c)): read the colour bars to compare."""
     import pyvista
 
@@ -311,9 +311,9 @@ def write_figures(results_dir, times=DEFAULT_TIMES) -> list[Path]:
     snapshots = [_load_snapshot(fluid, ale, solid, t) for t in times]
     paths = [_flow_figure(snapshot, figure_dir) for snapshot in snapshots]
     paths.append(_leaflet_figure(snapshots[-1], figure_dir))
-    contact = _find_field(results_dir, "contact_pressure")
-    if contact is not None:
-        paths.append(_contact_figure(snapshots[-1], contact, solid, figure_dir))
+    profiles = read_contact_profile(results_dir)
+    if profiles:
+        paths.append(_contact_figure(snapshots[-1], profiles, figure_dir, times))
     return paths
 
 
@@ -451,39 +451,58 @@ def _leaflet_figure(snapshot: _Snapshot, figure_dir: Path) -> Path:
     return path
 
 
-def _contact_figure(snapshot: _Snapshot, contact: FieldFile, solid: FieldFile, figure_dir: Path) -> Path:
-    """Contact pressure on the deformed leaflets (the seed's Figure 3b), zoomed on where it is positive."""
+def read_contact_profile(results_dir: Path) -> dict[float, dict[str, np.ndarray]]:
+    """contact_profile.csv by stored time: columns as arrays, the nodes in their order along the face."""
+    path = Path(results_dir) / "contact_profile.csv"
+    if not path.exists():
+        return {}
+    by_time: dict[float, dict[str, list]] = {}
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            columns = by_time.setdefault(float(row["time"]), {k: [] for k in row if k not in ("time", "slave")})
+            for k in columns:
+                columns[k].append(float(row[k]) if row[k] != "" else math.nan)
+    return {t: {k: np.array(v) for k, v in columns.items()} for t, columns in by_time.items()}
+
+
+def _nearest_profile(profiles: dict, t: float) -> tuple[float, dict[str, np.ndarray]]:
+    stored = min(profiles, key=lambda time: abs(time - t))
+    return stored, profiles[stored]
+
+
+def _contact_figure(snapshot: _Snapshot, profiles: dict, figure_dir: Path, times=DEFAULT_TIMES) -> Path:
+    """The seed's Figure 3b: left, the deformed coaptation zone with the contact face coloured by the contact
+    pressure at the last time (every slave node, mid-edge nodes included); right, the pressure along the face at
+    each of ``times``: the contact zone growing with the ventricular pressure."""
     import pyvista
 
-    _, key = contact.nearest("contact_pressure", snapshot.time)
-    pressure = contact.values("contact_pressure", key)
-    if contact.points.shape == solid.points.shape and np.allclose(contact.points, solid.points):
-        grid = snapshot.solid.copy()  # on the solid mesh: drawn where the leaflets are now
-    else:  # on a mesh of its own (a contact line): moved with the leaflets' nearest nodes
-        nearest_node = snapshot.solid_reference.find_closest_point
-        moved = np.array([snapshot.solid.points[nearest_node(p)] for p in contact.points])
-        grid = _grid(moved, contact.cells)
-    _attach(grid, "contact_pressure", pressure)
-    plotter = pyvista.Plotter(off_screen=True, window_size=(1600, 1000))
+    t_last, last = _nearest_profile(profiles, snapshot.time)
+    window = (1800, 900)
+    plotter = pyvista.Plotter(off_screen=True, window_size=window, shape=(1, 2), border=False)
     plotter.set_background("white")
-    plotter.add_mesh(snapshot.solid, color="lightgray", lighting=False)
-    plotter.add_mesh(grid.translate((0.0, 0.0, 1e-4), inplace=False), scalars="contact_pressure", cmap="turbo",
-                     clim=_colour_range(pressure), line_width=4, lighting=False,
-                     scalar_bar_args=_scalar_bar("contact pressure (Pa)", (0.2, 0.06), (0.6, 0.07), False))
-    plotter.add_text(f"contact pressure on the deformed leaflets at t = {snapshot.time:.3g} s",
-                     position=(25, 1000 - 60), font_size=14, color="black")
-    # the zoom: where the pressure is more than a trace (an augmented Lagrangian leaves tiny values elsewhere)
-    in_contact = np.asarray(pressure) > 1e-3 * max(float(np.max(pressure)), 0.0)
-    if np.any(in_contact) and pressure.shape[0] == grid.n_points:
-        x0, y0 = np.asarray(grid.points)[in_contact, :2].min(axis=0)
-        x1, y1 = np.asarray(grid.points)[in_contact, :2].max(axis=0)
-        pad = max(x1 - x0, y1 - y0, 1e-3)
-        bounds = (x0 - pad, x1 + pad, y0 - pad, y1 + pad)
-    else:
-        bounds = _valve_bounds(snapshot.solid, 0.08)
-    height = bounds[3] - bounds[2]
-    _fit_camera(plotter, (bounds[0], bounds[1], bounds[2] - 0.4 * height, bounds[3]))
-    path = figure_dir / f"leaflets_contact_pressure_t{_time_label(snapshot.time)}.png"
+    plotter.subplot(0, 0)
+    face = pyvista.lines_from_points(np.column_stack((last["x"], last["y"], np.full(len(last["x"]), 1e-4))))
+    face.point_data["contact_pressure"] = last["contact_pressure"]
+    plotter.add_mesh(snapshot.solid, color="lightgray", lighting=False, show_edges=True, edge_color="darkgray")
+    plotter.add_mesh(face, scalars="contact_pressure", cmap="turbo", clim=_colour_range(last["contact_pressure"]),
+                     line_width=10, render_lines_as_tubes=False, lighting=False,
+                     scalar_bar_args=_scalar_bar("contact pressure (Pa)", (0.15, 0.05), (0.7, 0.08), False))
+    plotter.add_text(f"contact face at t = {t_last:.3g} s (deformed)", position=(20, window[1] - 50),
+                     font_size=14, color="black")
+    x0, x1, y0, y1 = last["x"].min(), last["x"].max(), last["y"].min(), last["y"].max()
+    half = 0.75 * max(x1 - x0, y1 - y0)
+    centre = (0.5 * (x0 + x1), 0.5 * (y0 + y1))
+    _fit_camera(plotter, (centre[0] - half, centre[0] + half, centre[1] - 1.2 * half, centre[1] + half))
+    plotter.subplot(0, 1)
+    chart = pyvista.Chart2D(x_label="position along the contact face (mm)", y_label="contact pressure (kPa)")
+    palette = ("tab:blue", "tab:orange", "black", "tab:green", "tab:red", "tab:purple")
+    for i, t in enumerate(times):
+        stored, profile = _nearest_profile(profiles, t)
+        chart.line(profile["position"] * 1e3, profile["contact_pressure"] / 1e3, color=palette[i % len(palette)],
+                   width=3, label=f"t = {stored:.3g} s")
+    chart.legend_visible = True
+    plotter.add_chart(chart)
+    path = figure_dir / f"leaflets_contact_pressure_t{_time_label(t_last)}.png"
     plotter.screenshot(str(path))
     plotter.close()
     return path
@@ -584,7 +603,7 @@ CONTACT_NOTES = {
 """,
     True: """\
 - Contact pressure: from the contact pairs' columns of `quantities.csv` (the seed's last column of Table 3)
-  and the `contact_pressure` field (Figure 3b).
+  and, for Figure 3b, from `contact_profile.csv` (every slave node at each output step).
 """,
 }
 GEOMETRY_NOTE = """\
@@ -615,6 +634,43 @@ DEFINITION_NOTES = """\
 """
 
 
+def _profile_tables(run: "RunValues", times) -> list[str]:
+    """Tables of the radial_profile and line_flux quantities at ``times`` (none if the run has neither)."""
+    columns = run.rows[0].keys() if run.rows else ()
+    profiles = [c.removesuffix("_radial_strain_0") for c in columns if c.endswith("_radial_strain_0")]
+    fluxes = [c.removesuffix("_forward_at") for c in columns if c.endswith("_forward_at")]
+    lines = []
+    if profiles:
+        bands = sum(1 for c in columns if c.startswith(f"{profiles[0]}_radial_strain_"))
+        lines += ["", "## Radial strain and stress along the leaflets (band means, base to free edge)", "",
+                  "Through-thickness means of the radial Green strain t·E·t and Cauchy stress n·σn in "
+                  f"{bands} bands of the radial coordinate (0 = annulus ... {bands - 1} = tip; "
+                  "`output.quantities` kind `radial_profile`): unlike the peaks above, which sit at the clamped "
+                  "corners, these converge under mesh refinement.", ""]
+        header = ["t (s)", "quantity"] + [str(k) for k in range(bands)]
+        lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        for t in times:
+            row = nearest_row(run.rows, t)
+            for name in profiles:
+                for what, scale, unit in (("strain", 1.0, ""), ("stress", 1e-3, " (kPa)")):
+                    cells = [format_value(row[f"{name}_radial_{what}_{k}"] * scale) for k in range(bands)]
+                    lines.append("| " + " | ".join([f"{row['time']:.6g}", f"{name} {what}{unit}"] + cells) + " |")
+    if fluxes:
+        lines += ["", "## Flow through cuts (`line_flux`)", "",
+                  "Forward and backward: the volume flux per unit depth along and against the cut's normal; "
+                  "both nonzero means the flow turns back across the cut (a recirculation). Positions: flux-"
+                  "weighted mean distance from the cut's start.", ""]
+        header = ["t (s)", "cut", "forward (m²/s)", "backward (m²/s)", "forward at (mm)", "backward at (mm)"]
+        lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        for t in times:
+            row = nearest_row(run.rows, t)
+            for name in fluxes:
+                cells = [format_value(row[f"{name}_forward"]), format_value(row[f"{name}_backward"]),
+                         format_value(row[f"{name}_forward_at"] * 1e3), format_value(row[f"{name}_backward_at"] * 1e3)]
+                lines.append("| " + " | ".join([f"{row['time']:.6g}", name] + cells) + " |")
+    return lines
+
+
 def write_report(results_dir, times=DEFAULT_TIMES, seed_tables=SEED_TABLES, figures: list[Path] | None = None) -> Path:
     """``report.md`` in ``results_dir``: the run's Tables 3 and 4 next to the seed's, and the figures
     (made by ``write_figures`` unless ``figures`` is given)."""
@@ -630,6 +686,7 @@ def write_report(results_dir, times=DEFAULT_TIMES, seed_tables=SEED_TABLES, figu
     lines += _markdown_table(TABLE_3_COLUMNS, run, times, seed_tables["table_3"])
     lines += ["", "## Table 4: flow (max and min over the fluid) and interface multipliers", ""]
     lines += _markdown_table(TABLE_4_COLUMNS, run, times, seed_tables["table_4"])
+    lines += _profile_tables(run, times)
     seed_times = set(seed_tables["table_3"]) | set(seed_tables["table_4"])
     if not any(_seed_entry(seed_tables["table_3"], t) or _seed_entry(seed_tables["table_4"], t) for t in times):
         lines += ["", f"(The seed reports only t = {', '.join(f'{t:g}' for t in sorted(seed_times))} s.)"]
@@ -653,7 +710,10 @@ def _caption(file_name: str) -> str:
     if file_name.startswith("leaflets_von_mises"):
         return f"Deformed leaflets at t = {t} s coloured by von Mises stress (Pa), reference in grey (Figure 3a)."
     if file_name.startswith("leaflets_contact_pressure"):
-        return f"Contact pressure (Pa) on the deformed leaflets at t = {t} s (Figure 3b)."
+        return (f"Contact pressure on the slave face (Figure 3b): left, on the deformed coaptation zone at t = {t} s "
+                "(Pa); right, along the face at each report time (kPa; position in the reference configuration "
+                "from the face's end of smallest coordinate along it, here the tip end). Every slave node is "
+                "drawn, mid-edge nodes too: the node-to-node wiggle is that of P2 node-to-segment contact.")
     return file_name
 
 

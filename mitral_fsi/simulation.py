@@ -17,7 +17,7 @@ import numpy as np
 
 from .config import Scene, as_plain_data
 from .domain import build_parent_mesh, extract_subdomain
-from .output import FieldWriter, QuantityTable
+from .output import ContactProfileWriter, FieldWriter, QuantityTable
 from dolfinx.fem.forms import derivative_block
 
 from .coupling import FSICoupling
@@ -222,6 +222,8 @@ class Simulation:
                 functions += self.derived[-1].functions
             if functions:
                 writers.append(FieldWriter(self.output_dir, p.name, functions))
+        if self.contact and "contact_pressure" in out.fields:
+            writers.append(ContactProfileWriter(self.output_dir / "contact_profile.csv", self.contact))
         columns = ["step", "time", "dt", "newton_iterations", "residual", "wall_time"]
         columns += [n for e in self.evaluators for n in e.names]
         if self.mesh_motion:

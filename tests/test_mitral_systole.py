@@ -198,3 +198,20 @@ def test_contact_quantities_do_not_depend_on_the_rank_count(systole, shared_tmp)
         for name in ("contact_pressure_max", "contact_width", "contact_force", "von_mises_max"):
             # measured: 1 and 2 ranks agree to ~1e-11
             assert abs(a[name] - b[name]) <= 1e-7 * abs(b[name]), (t, name, a[name], b[name])
+
+
+def test_contact_profile_has_every_slave_node_and_the_tables_pressure(systole):
+    """contact_profile.csv (Figure 3b's data): per output time the 41 nodes of the P2 slave face (20 edges along
+    the 4 mm coaptation length), ordered along it from 0 to 4 mm, with the same pressure maximum as the
+    quantities table, which is computed apart (ContactPair.quantities)."""
+    import csv
+    systole.comm.Barrier()  # rank 0 wrote it
+    with open(systole.output_dir / "contact_profile.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    for t in (0.2, 0.3):
+        at_t = [r for r in rows if abs(float(r["time"]) - t) < 1e-9]
+        position = np.array([float(r["position"]) for r in at_t])
+        assert len(at_t) == 41 and np.all(np.diff(position) > 0), len(at_t)
+        assert position[0] == 0.0 and position[-1] == pytest.approx(4e-3, rel=1e-9)
+        pressure = max(float(r["contact_pressure"]) for r in at_t)
+        assert pressure == pytest.approx(_at(systole, t)["contact_pressure_max"], rel=1e-12)

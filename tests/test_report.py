@@ -115,18 +115,22 @@ def test_report_tables_hold_the_runs_values_and_embed_the_figures(short_run):
 
 
 def test_a_contact_pressure_gets_its_figure_and_table_column(short_run, tmp_path):
-    """A nonzero contact pressure (P1 on the solid mesh) in contact.h5 and its extremes in the CSV, made up here
-    from the short run (which ends before contact engages), positive on the leaflets' facing sides."""
+    """A nonzero contact pressure in contact_profile.csv (a parabola on the middle of the face, growing with
+    time) and its extremes in quantities.csv, made up here from the short run (which ends before contact
+    engages)."""
     results = tmp_path / "with_contact"
     shutil.copytree(short_run, results, ignore=shutil.ignore_patterns(FIGURE_FOLDER, "report.md"))
-    with h5py.File(results / "solid.h5", "r") as solid, h5py.File(results / "contact.h5", "w") as contact:
-        geometry = solid["Mesh/mesh/geometry"][:]
-        contact["Mesh/mesh/geometry"] = geometry
-        contact["Mesh/mesh/topology"] = solid["Mesh/mesh/topology"][:]
-        centre_x = 0.5 * (geometry[:, 0].min() + geometry[:, 0].max())
-        near_centre = np.exp(-((geometry[:, 0] - centre_x) / 1e-3) ** 2)
-        for key in solid["Function/displacement"]:
-            contact[f"Function/contact_pressure/{key}"] = (1e4 * float(key.replace("_", ".")) * near_centre)[:, None]
+    with open(results / "contact_profile.csv", newline="") as f:
+        profile_rows = list(csv.DictReader(f))
+    assert profile_rows, "the run wrote no contact profile"
+    middle = 0.5 * max(float(r["position"]) for r in profile_rows)
+    for row in profile_rows:
+        shape = max(0.0, 1.0 - ((float(row["position"]) - middle) / 1e-3) ** 2)
+        row["contact_pressure"] = f"{1e4 * float(row['time']) * shape:.16e}"
+    with open(results / "contact_profile.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(profile_rows[0]))
+        writer.writeheader()
+        writer.writerows(profile_rows)
     rows = _csv_rows(results)
     for row in rows:
         row["contact_pressure_min"], row["contact_pressure_max"] = "0.0", f"{1e4 * float(row['time']):.16e}"
@@ -141,3 +145,22 @@ def test_a_contact_pressure_gets_its_figure_and_table_column(short_run, tmp_path
     text = write_report(results, times=TIMES, figures=paths).read_text()
     _check_tables_against_the_run(results, text, expect_contact=True)
     assert "Contact is not modelled yet" not in text
+
+
+def test_report_lists_the_radial_profiles_and_the_fluxes_of_the_run(short_run):
+    text = write_report(short_run, times=TIMES).read_text()
+    by_time = {float(r["time"]): r for r in _csv_rows(short_run)}
+    profile_rows = _markdown_table(text, "Radial strain and stress")
+    assert len(profile_rows) == len(TIMES) * 4  # strain and stress of both leaflets
+    for row in profile_rows:
+        csv_row = by_time[float(row["t (s)"])]
+        leaflet, what = row["quantity"].split()[:2]
+        scale = 1e-3 if what == "stress" else 1.0
+        for k in range(10):
+            assert row[str(k)] == format_value(float(csv_row[f"{leaflet}_radial_{what}_{k}"]) * scale)
+    flux_rows = _markdown_table(text, "Flow through cuts")
+    assert [r["cut"] for r in flux_rows] == ["posterior_pocket_flux"] * len(TIMES)
+    for row in flux_rows:
+        csv_row = by_time[float(row["t (s)"])]
+        assert row["forward (m²/s)"] == format_value(float(csv_row["posterior_pocket_flux_forward"]))
+        assert row["backward at (mm)"] == format_value(float(csv_row["posterior_pocket_flux_backward_at"]) * 1e3)
