@@ -18,7 +18,7 @@
 # 0.0502 / 0.0582, anterior 0.0213 / 0.0247 at refinement 0; 0.0506 / 0.0581 (posterior) at refinement 2: these
 # converge where the peaks do not; radial stress ~138 kPa along both leaflets (a membrane tension). Behind the
 # posterior leaflet a downward stream along the wall appears from t = 0.25 s (backward / forward flux through
-# the cut 0.32 at 0.3 s; at refinements 1-2 0.04-0.06 from the P1 fields, onset 0.225-0.275 s).
+# the cut 0.32 at 0.3 s; 0.076 and 0.071 at refinements 1 and 2, onset 0.225-0.275 s).
 name: mitral_systole
 description: mitral valve in systole, apex pressure and aortic outflow ramps, monolithic ALE FSI
 mesh:

@@ -89,17 +89,18 @@ def test_flow_recirculates_behind_the_posterior_leaflet_as_the_pressure_rises(sy
     the posterior wall appears and grows (backward / forward 0.03 at 0.25 s, 0.32 at 0.3 s) while the flow
     nearer the valve still rises (flux-weighted positions 2.3 mm and 10.9 mm from the wall at 0.3 s): the
     flow goes up beside the valve, turns under the posterior leaflet towards the wall and down along it.
-    The pattern holds under refinement, its size does not converge yet (from the written P1 fields on this
-    cut, backward / forward at 0.3 s and onset: refinement 0 0.18 and 0.25 s, refinement 1 0.036 and 0.275 s,
-    refinement 2 0.064 and 0.225 s; the downward stream at x = -24.6 to -25.1 mm, within 2 mm of the posterior
-    wall, at all three), so the test holds to the pattern: none before, growing after, on the wall's side."""
+    The pattern holds under refinement; its size converges from refinement 1 on, and refinement 0 (this
+    test's mesh, the seed's size) over-predicts it: backward / forward at 0.3 s 0.32, 0.076, 0.071 at
+    refinements 0, 1, 2 (benchmarks/mitral_systole.py; onset 0.25, 0.275, 0.225 s from the written P1 fields,
+    the downward stream within 2 mm of the posterior wall at all three). The test therefore asks for a
+    backward flux of at least 3% of the forward one at 0.3 s, which all three meshes give."""
     flux = {t: {k.removeprefix("posterior_pocket_flux"): v for k, v in _at(systole, t).items()
                 if k.startswith("posterior_pocket_flux")} for t in (0.1, 0.2, 0.25, 0.3)}
     assert all(flux[t]["_forward"] > 0 for t in flux), flux
     assert flux[0.1]["_backward"] < 1e-2 * flux[0.1]["_forward"], flux[0.1]
     assert flux[0.2]["_backward"] < 1e-2 * flux[0.2]["_forward"], flux[0.2]
     assert flux[0.2]["_backward"] < flux[0.25]["_backward"] < flux[0.3]["_backward"], flux
-    assert flux[0.3]["_backward"] > 0.1 * flux[0.3]["_forward"], flux[0.3]
+    assert flux[0.3]["_backward"] > 0.03 * flux[0.3]["_forward"], flux[0.3]
     assert flux[0.3]["_backward_at"] < 0.5 * flux[0.3]["_forward_at"], flux[0.3]  # nearer the wall
 
 
