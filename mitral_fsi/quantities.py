@@ -70,24 +70,15 @@ class PointValueEvaluator:
         self.names = (quantity.name,)
         self.function = function
         msh = function.function_space.mesh
-        self.comm = msh.comm
         self.component = _COMPONENT[quantity.component]
-        point = np.array([[quantity.point[0], quantity.point[1], 0.0]])
-        tree = geometry.bb_tree(msh, msh.topology.dim)
-        candidates = geometry.compute_collisions_points(tree, point)
-        cells = geometry.compute_colliding_cells(msh, candidates, point).links(0)
-        owned = cells[cells < msh.topology.index_map(msh.topology.dim).size_local]
-        rank = self.comm.rank if len(owned) else self.comm.size
-        self.owner = self.comm.allreduce(rank, op=MPI.MIN)
-        if self.owner == self.comm.size:
+        self.point = np.array([[quantity.point[0], quantity.point[1], 0.0]])
+        self.tree = geometry.bb_tree(msh, msh.topology.dim)
+        if not evaluate_at_points(function, self.point, self.tree)[1][0]:
             raise ConfigError(f"{path}.point", f"{list(quantity.point)} is outside the {quantity.field} domain")
-        self.point, self.cell = point, (owned[:1] if len(owned) else None)
 
     def __call__(self) -> dict[str, float]:
-        value = None
-        if self.comm.rank == self.owner:
-            value = float(self.function.eval(self.point, self.cell)[self.component])
-        return {self.names[0]: self.comm.bcast(value, root=self.owner)}
+        values, _ = evaluate_at_points(self.function, self.point, self.tree)
+        return {self.names[0]: float(values[0, self.component])}
 
 
 class RadialProfileEvaluator:
