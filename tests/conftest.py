@@ -87,3 +87,17 @@ def assert_contact_pressure_written(simulation):
     assert simulation.comm.allreduce(float(values.max(initial=0.0)), op=MPI.MAX) == pytest.approx(
         simulation.records[-1].quantities["contact_pressure_max"], rel=1e-12)
     assert (simulation.output_dir / "contact.xdmf").exists()
+
+
+def central_difference_of_residual(snes, x, dx, h: float = 1e-3):
+    """(F(x), (F(x + h dx) - F(x - h dx)) / 2h) of the SNES residual; evaluating F(x) last puts the state x
+    back into the functions, so the Jacobian can be assembled at x afterwards."""
+    Fp, Fm, F = x.duplicate(), x.duplicate(), x.duplicate()
+    for sign, out in ((1.0, Fp), (-1.0, Fm)):
+        xs = x.copy()
+        xs.axpy(sign * h, dx)
+        snes.computeFunction(xs, out)
+    Fp.axpy(-1.0, Fm)
+    Fp.scale(1.0 / (2 * h))
+    snes.computeFunction(x, F)
+    return F, Fp

@@ -14,7 +14,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 from dolfinx import fem, la
 
-from conftest import CONFIGS, run_scene, assert_contact_pressure_written
+from conftest import CONFIGS, assert_contact_pressure_written, central_difference_of_residual, run_scene
 from mitral_fsi.config import load_scene
 from mitral_fsi.schema import ConfigError
 
@@ -169,16 +169,7 @@ def test_jacobian_is_the_derivative_of_the_residual(plane):
     dx.setArray(rng.standard_normal(dx.getLocalSize()))
     dx.pointwiseMult(dx, mask)
     dx.scale(1e-6 / dx.norm(PETSc.NormType.INFINITY))  # ~1e-6 m, far below the mesh size
-    F, Fp, Fm = x.duplicate(), x.duplicate(), x.duplicate()
-    h = 1e-3
-    for sign, out in ((1.0, Fp), (-1.0, Fm)):
-        xs = x.copy()
-        xs.axpy(sign * h, dx)
-        snes.computeFunction(xs, out)
-    fd = Fp.copy()
-    fd.axpy(-1.0, Fm)
-    fd.scale(1.0 / (2 * h))
-    snes.computeFunction(x, F)
+    _, fd = central_difference_of_residual(snes, x, dx)
     J = problem.A
     snes.computeJacobian(x, J)
     Jdx = x.duplicate()

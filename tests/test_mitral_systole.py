@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from conftest import run_scene, assert_contact_pressure_written
+from conftest import assert_contact_pressure_written, central_difference_of_residual, run_scene
 
 
 @pytest.fixture(scope="module")
@@ -161,17 +161,7 @@ def test_fsi_jacobian_with_contact_is_the_derivative_of_the_residual(systole):
     values = rng.standard_normal(len(mask)) * mask
     dx.getArray()[offsets[k]:offsets[k + 1]] = values[:offsets[k + 1] - offsets[k]]
     dx.scale(1e-9 / dx.norm(PETSc.NormType.INFINITY))
-    h = 1e-3
-    Fp, Fm = x.duplicate(), x.duplicate()
-    for sign, out in ((1.0, Fp), (-1.0, Fm)):
-        xs = x.copy()
-        xs.axpy(sign * h, dx)
-        snes.computeFunction(xs, out)
-    fd = Fp.copy()
-    fd.axpy(-1.0, Fm)
-    fd.scale(1.0 / (2 * h))
-    F = x.duplicate()
-    snes.computeFunction(x, F)  # also puts the state back into the functions
+    _, fd = central_difference_of_residual(snes, x, dx)  # leaves the state at x
     snes.computeJacobian(x, problem.A)
     Jdx = x.duplicate()
     problem.A.mult(dx, Jdx)
