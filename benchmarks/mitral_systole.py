@@ -47,7 +47,7 @@ def main():
         rows.append(f"| {level} | {dt} | {simulation.total_dofs()} | {len(records)} | "
                     f"{statistics.mean(r.newton_iterations for r in records):.2f} | "
                     f"{statistics.mean(r.wall_time for r in records):.2f} | {wall:.0f} | {peaks} | {status} |")
-        converging.append(f"| {level} | {dt} | " + " | ".join(_converging(q)) + " |")
+        converging.append(f"| {level} | {dt} | " + " | ".join(_converging(q) + _contact_zone(simulation, q)) + " |")
         if comm.rank == 0:
             print(rows[-1], flush=True)
     if comm.rank == 0:
@@ -57,7 +57,8 @@ def main():
         print("| seed (COMSOL) | BDF 1-4 | 9876 | | | | | " + " | ".join(f"{SEED[k]:.4g}" for k in PEAKS) + " | |")
         print("\nat t = 0.3 s; radial strain bands 0 (annulus) / 8 (coaptation zone) / mean of 10, radial stress "
               "mean (kPa); pocket: backward / forward flux\n| refinement | dt s | anterior strain | posterior strain | "
-              "anterior stress | posterior stress | pocket backward/forward |\n|" + "---|" * 7)
+              "anterior stress | posterior stress | pocket backward/forward | contact zone from-to mm | "
+              "widest gap beneath um | contact width mm | contact p max kPa |\n|" + "---|" * 11)
         print("\n".join(converging))
 
 
@@ -73,6 +74,22 @@ def _converging(q: dict) -> list[str]:
     forward, backward = q["posterior_pocket_flux_forward"], q["posterior_pocket_flux_backward"]
     cells.append(f"{backward / forward:.3f}" if forward > 0 else "")
     return cells
+
+
+def _contact_zone(simulation, q: dict) -> list[str]:
+    """The posterior slave face at the last step: where the nodes in contact are (mm above the tip) and the
+    widest gap between them and the tip (the seed's 75 um), plus the table's width and peak pressure."""
+    if simulation.contact is None or not q:
+        return ["", "", "", ""]
+    profile = simulation.contact.pairs[0].face_profile()  # collective; columns s, x, y, p, g, far
+    touching = profile[:, 3] > 0
+    if not touching.any():
+        return ["none", "", f"{q['contact_width'] * 1e3:.2f}", f"{q['contact_pressure_max'] / 1e3:.1f}"]
+    first, last = profile[touching, 0].min(), profile[touching, 0].max()
+    beneath = (profile[:, 0] < first) & (profile[:, 5] == 0)
+    gap = profile[beneath, 4].max() if beneath.any() else float("nan")
+    return [f"{first * 1e3:.2f}-{last * 1e3:.2f}", f"{gap * 1e6:.0f}", f"{q['contact_width'] * 1e3:.2f}",
+            f"{q['contact_pressure_max'] / 1e3:.1f}"]
 
 
 if __name__ == "__main__":

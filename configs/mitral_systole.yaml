@@ -1,33 +1,42 @@
 # The seed model (Espino, Shepherd & Hukins): the 2D mitral valve closed in systole, monolithic ALE FSI.
-# Parameters: the paper's Table 1 and section 2.3. Geometry: meshes/mitral_2d.py (adult anatomy, sources there).
-# Leaflet-leaflet contact (the paper's contact boundaries) is inside the monolithic FSI system: frictionless
-# node-to-segment on the P2 displacement (mitral_fsi/contact.py), augmented Lagrangian. Measured at refinement 0
-# (11233 dofs, 60 steps): it reaches t = 0.3 s with no retry in 33 s on 1 core (25 s on 2 ranks); 3.5 Newton
-# iterations and 0.30 s per step before contact, 10.7 Newton iterations (3.9 Uzawa passes) and 0.90 s per step
-# with contact. Contact engages at t = 0.195 s; contact pressure max 0 / 7.34 kPa / 16.6 kPa at 0.1 / 0.2 / 0.3 s
-# (seed, Table 3: 8.22 / 13.3 / 17.4 kPa), at 0.3 s contact width 0.77 mm, force 9.7 N/m, penetration < 3e-11 m.
-# At t = 0.3 s: von Mises max 525 kPa, sigma_x max 618 kPa, eps_x max 0.165, speed max 2.08 m/s, traction
-# multipliers +-1.8e4 Pa (seed, Tables 3-4: 521 kPa, 583 kPa, 0.194, 2.39 m/s, +-1.76e4 Pa); the contact barely
-# moves the leaflet peaks (without contact: 524 kPa, 617 kPa). 1 and 2 ranks agree to ~1e-11. Refinement 1
-# (31179 dofs, 2 ranks, 72 s, no retry): contact from t = 0.19 s, pressure max 4.85 kPa at 0.2 s and 16.3 kPa at
-# 0.3 s, width 0.80 mm, force 9.9 N/m (the value at 0.3 s moves by 2%, the one at 0.2 s, just after first
-# contact, by a third); von Mises max 734 kPa (the leaflet stress peak is not mesh-converged). The apex pressure
-# inlet needs the backflow term (it is on by default for pressure boundaries): without it the flow blows up at
-# the apex at t = 0.234 s; without streamline diffusion the run stops at t = 0.06 s.
-# Radial strain (band means, output.quantities below) at 0.3 s, annulus band / coaptation band (8): posterior
-# 0.0502 / 0.0582, anterior 0.0213 / 0.0247 at refinement 0; 0.0506 / 0.0581 (posterior) at refinement 2: these
-# converge where the peaks do not; radial stress ~138 kPa along both leaflets (a membrane tension). Behind the
-# posterior leaflet a downward stream along the wall appears from t = 0.25 s (backward / forward flux through
-# the cut 0.32 at 0.3 s; 0.076 and 0.071 at refinements 1 and 2, onset 0.225-0.275 s).
+# Parameters: the paper's Table 1 and section 2.3. Geometry: meshes/mitral_2d.py (adult anatomy, sources there),
+# with the coaptation zones below. Leaflet-leaflet contact (the paper's contact boundaries) is inside the
+# monolithic FSI system: frictionless node-to-segment on the P2 displacement (mitral_fsi/contact.py), augmented
+# Lagrangian. Measured at refinement 0 (14107 dofs, 1651 triangles, 60 steps, 1 core): t = 0.3 s in 60 s, no
+# retry, 8.8 Newton iterations and 0.95 s per step. The leaflets touch from t = 0.1 s (seed: contact pressure
+# from 0.1 s); at 0.3 s the contact zone is 2.7-4.9 mm above the tips, 2.35 mm wide, force 46 N/m, mean pressure
+# 19.6 kPa (nodal max 32.4 kPa; seed max 17.4 kPa), and beneath it, towards the tips, the faces stay up to 56 um
+# apart (seed: "the small gap (75 um) ... beneath the main contact zone"); penetration < 1e-10 m.
+# At t = 0.3 s: von Mises max 448 kPa, sigma_x max 542 kPa, sigma_y max 366 kPa, eps_x max 0.158, eps_y max
+# 0.119, speed max 2.10 m/s (seed, Tables 3-4: 521, 583, 359 kPa, 0.194, 0.126, 2.39 m/s); at 0.2 s von Mises
+# 324 kPa, eps_y 0.098 (seed 314 kPa, 0.099). The peaks sit at the clamped corners and grow with refinement;
+# the contact zone, force and mean pressure do not (refinement 1: 2.7-4.9 mm, 46.2 N/m, 19.5 kPa, gap 54 um).
+# Radial strain (band means, output.quantities below): a uniform membrane strain (bands within 15%), in the
+# ratio of the moduli between the leaflets (posterior / anterior 2.46-2.56); it does NOT rise from the annulus
+# to the free edge as the seed reports (tests/test_mitral_systole.py, strict xfail). Behind the posterior
+# leaflet a downward stream along the wall appears from t = 0.25 s (backward / forward flux through the cut
+# 0.03 at 0.25 s, 0.52 at 0.3 s at refinement 0). Measured on the builder's default leaflets: the apex
+# pressure inlet needs the backflow term (on by default for pressure boundaries; without it the flow blew up at
+# the apex at t = 0.234 s), and without streamline diffusion the run stopped at t = 0.06 s.
 name: mitral_systole
 description: mitral valve in systole, apex pressure and aortic outflow ramps, monolithic ALE FSI
 mesh:
   builder: mitral_2d
   refinement: 0                 # ~1300 triangles, close to the seed's 1150 (Table 2)
   parameters:
-    # the void between the contact faces: 2 um instead of the builder's 50 um. Measured: the coaptation faces
-    # first move apart (by ~3.5 um up to t = 0.155 s), then close by only ~5.5 um until 0.3 s (the tips are
-    # clamped): across 50 um they never touch (min gap 6.5 um at 0.3 s), across 2 um contact engages at 0.19 s
+    # The paper's leaflets are "set as touching" at their tips, and its contact zone sits above them with a
+    # small gap (75 um) "towards their free edge beneath the main contact zone" (discussion). The builder's
+    # defaults (parallel 4 mm contact faces, a 50 um slit) give neither: there the leaflets' tension pulls the
+    # faces apart and contact engages only at 0.195 s. Here the coaptation zones are 10 mm long and lean
+    # towards each other by 0.12 rad (6.9 deg) from the vertical, so the faces meet only at the (clamped)
+    # tips: the ventricular pressure bows them together above the tips. Measured at refinement 0: contact
+    # from t = 0.1 s (seed: 8.2 kPa at 0.1 s), the contact zone 2.7-4.9 mm above the tips at 0.3 s, a gap of
+    # up to 56 um beneath it. 24 mm leaflets (the anterior leaflet's radial length; 20 mm by default) let
+    # the longer coaptation zones reach the valve's centre line within the same annulus.
+    leaflet_length: 0.024
+    coaptation_length: 0.010
+    coaptation_angle: 0.12
+    # the gap between the tips: 2 um (the builder's 50 um is 5% of the thickness): "tips touching"
     contact_gap: 2.0e-6
 fluid:
   density: 1060.0               # kg/m^3, blood (Table 1)
@@ -72,9 +81,9 @@ output:
     - {kind: radial_profile, name: posterior_radial, domain: posterior_leaflet, base: [annulus_posterior],
        free_edge: [tip_posterior]}
     # the flow behind the posterior leaflet (the seed's recirculation, Figure 2): a cut across the ventricle
-    # 4.7 mm below the tips, from the posterior wall (x = -26.52 mm there) to the valve's centre line; forward
+    # 4.8 mm below the tips, from the posterior wall (x = -26.24 mm there) to the valve's centre line; forward
     # is up, towards the leaflet
-    - {kind: line_flux, name: posterior_pocket_flux, start: [-0.0265, -0.016], end: [-0.013, -0.016]}
+    - {kind: line_flux, name: posterior_pocket_flux, start: [-0.0262, -0.020], end: [-0.013, -0.020]}
   report: true                  # figures (seed's Figures 2, 3) and report.md (Tables 3-4 next to the seed's)
   fields: [velocity, pressure, displacement, mesh_displacement, multipliers, von_mises, sigma_x, sigma_y, sigma_z,
            sigma_xy, eps_x, eps_y, eps_xy, speed, vorticity, cell_reynolds, contact_pressure]

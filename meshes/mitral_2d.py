@@ -43,7 +43,9 @@ leaflet is a solid strip with six boundary pieces:
 - ``tip_*``: the free-edge end, clamped to stand for the marginal chordae (paper, discussion); it is
   wetted as well, but since it does not move it is a no-slip wall for the fluid;
 - ``contact_*``: the atrial face of the coaptation zone, facing the other leaflet's across an unmeshed void
-  of width ``contact_gap``: the leaflets are two bodies in contact, not bonded;
+  of width ``contact_gap``: the leaflets are two bodies in contact, not bonded. With ``coaptation_angle``
+  > 0 the coaptation zones lean towards each other and the void is a wedge, ``contact_gap`` wide at the
+  tips and opening upwards (the main scene's layout: the faces meet first above the tips);
 - ``atrial_*``: the rest of the atrial face, traction free (the unmeshed atrium is at zero gauge pressure).
 
 The void between the contact faces opens upwards into the (unmeshed) atrium and is closed towards the
@@ -121,9 +123,14 @@ class Parameters:
     # Length over which the closed leaflets face each other (coaptation length): normally ~5-8 mm; 4 mm
     # keeps the equal-length leaflets within the annulus. This is the contact boundary.
     coaptation_length: float = 0.004
-    # Width of the unmeshed void between the two contact faces: 5% of the leaflet thickness (50 um), small
-    # against the leaflets' deflection but resolvable by the contact search.
+    # Width of the unmeshed void between the two contact faces (at the tips, if coaptation_angle > 0): 5% of
+    # the leaflet thickness (50 um), small against the leaflets' deflection but resolvable by the contact search.
     contact_gap: float = 5e-5
+    # Angle [rad] of the coaptation zone from the vertical: 0 makes the two contact faces parallel (a slit of
+    # width contact_gap); a positive angle tilts each coaptation zone inwards towards its tip, so the two
+    # faces meet only at the tips and open upwards into the atrium as a wedge of angle 2 * coaptation_angle
+    # (the paper's leaflets "set as touching" at their tips). A modelling choice, not anatomy.
+    coaptation_angle: float = 0.0
     # Width of the aortic outflow tract: LVOT diameter ~2.0-2.2 cm, aortic annulus ~2.3 cm in adults.
     aortic_width: float = 0.021
     # Length of the aortic tract above the base, ending in the outflow boundary; the paper's "small section
@@ -164,6 +171,8 @@ class Parameters:
             raise ValueError("the mitral annulus and the aortic tract do not fit side by side on the base")
         if not self.leaflet_bend_radius > self.leaflet_thickness / 2:
             raise ValueError("leaflet_bend_radius must exceed half the leaflet thickness")
+        if not 0 <= self.coaptation_angle < math.pi / 2:
+            raise ValueError("coaptation_angle must be in [0, pi/2)")
         if not self.contact_gap < self.leaflet_thickness:
             raise ValueError("contact_gap must be smaller than the leaflet thickness")
         # Raises if the leaflets cannot reach the valve's centre line, or leave the ventricle.
@@ -190,7 +199,8 @@ class Parameters:
 class LeafletOutline:
     """Corner points (x, y) of one leaflet. The leaflet is a strip of constant thickness around its
     mid-line: a straight part leaving the annulus at ``annular_angle`` below the base, a circular bend
-    about ``bend_centre`` turning it vertical, and the straight coaptation zone down to the tip. Each
+    about ``bend_centre`` turning it to ``coaptation_angle`` from the vertical, and the straight coaptation
+    zone down to the tip. Each
     station along the mid-line has a ventricular (fluid-side) and an atrial corner."""
 
     annular_angle: float
@@ -219,34 +229,54 @@ _CORNER_NAMES = ("hinge_ventricular", "hinge_atrial", "bend_start_ventricular", 
 
 
 def _posterior_outline(params: Parameters) -> LeafletOutline:
-    """The posterior leaflet, hinged at (-a, 0), its contact face on x = valve_centre_x - contact_gap / 2.
+    """The posterior leaflet, hinged at (-a, 0), its contact face's tip corner at x = valve_centre_x -
+    contact_gap / 2.
 
     Along the mid-line the leaflet runs straight for s1 at angle theta below the base, bends through
-    pi/2 - theta with radius R and runs straight down for the coaptation length. theta is the root of
-    "the coaptation zone's mid-line lands on x_c", with s1 = L - L_c - R (pi/2 - theta) from the length.
+    pi/2 - beta - theta with radius R and runs straight for the coaptation length at beta from the vertical
+    (beta = coaptation_angle), down and towards the centre line. theta is the root of "the tip's atrial
+    corner lands on x_c - gap / 2", with s1 = L - L_c - R (pi/2 - beta - theta) from the length.
     """
     a, t = params.lv_short_semi_axis, params.leaflet_thickness
     radius, coaptation = params.leaflet_bend_radius, params.coaptation_length
+    beta = params.coaptation_angle
     body_length = params.leaflet_length - coaptation  # straight part + bend
     hinge_ventricular = (-a, 0.0)
-    coaptation_mid_x = params.valve_centre_x - params.contact_gap / 2 - t / 2
+    tip_atrial_x = params.valve_centre_x - params.contact_gap / 2
+
+    def direction(angle):  # unit tangent along the mid-line, pointing away from the annulus
+        return (math.cos(angle), -math.sin(angle))
+
+    def to_ventricle(angle):  # unit normal from the mid-line to the fluid side
+        return (-math.sin(angle), -math.cos(angle))
+
+    def offset(point, vector, distance):
+        return (point[0] + distance * vector[0], point[1] + distance * vector[1])
+
+    coaptation_direction = math.pi / 2 - beta  # the coaptation zone's angle below the base
 
     def straight_length(theta):
-        return body_length - radius * (math.pi / 2 - theta)
+        return body_length - radius * (coaptation_direction - theta)
 
     def overshoot(theta):
-        # The hinge's mid-point sits t/2 off the ventricular corner, normal to the leaflet.
+        # The hinge's mid-point sits t/2 off the ventricular corner, normal to the leaflet; the tip's atrial
+        # corner t/2 off the tip's mid-point, normal to the coaptation zone.
         hinge_mid_x = hinge_ventricular[0] + t / 2 * math.sin(theta)
-        reach = straight_length(theta) * math.cos(theta) + radius * (1 - math.sin(theta))
-        return hinge_mid_x + reach - coaptation_mid_x
+        reach = (straight_length(theta) * math.cos(theta) + radius * (math.cos(beta) - math.sin(theta))
+                 + coaptation * math.sin(beta) + t / 2 * math.cos(beta))
+        return hinge_mid_x + reach - tip_atrial_x
 
     # The straight part must have positive length. From there the overshoot rises while s1 tan(theta) < t/2
-    # (by O(t) at most: the hinge corner swings out) and then falls to t/2 - x_c + hinge_x < 0 at pi/2, so
-    # a positive overshoot at the lower end leaves exactly one root for the bisection.
-    theta_low, theta_high = max(0.0, math.pi / 2 - body_length / radius), math.pi / 2
+    # (by O(t) at most: the hinge corner swings out) and then falls, to the straight leaflet's overshoot at
+    # theta = pi/2 - beta: a positive overshoot at the lower end and a negative one at the upper end leave
+    # exactly one root for the bisection.
+    theta_low, theta_high = max(0.0, coaptation_direction - body_length / radius), coaptation_direction
     if overshoot(theta_low) <= 0:
         raise ValueError("the leaflets are too short to reach the valve's centre line with this bend radius "
                          "and coaptation length")
+    if overshoot(theta_high) >= 0:
+        raise ValueError("the leaflets are too long to meet at the valve's centre line at this "
+                         "coaptation_angle")
     for _ in range(100):
         theta_mid = (theta_low + theta_high) / 2
         if overshoot(theta_mid) > 0:
@@ -255,32 +285,28 @@ def _posterior_outline(params: Parameters) -> LeafletOutline:
             theta_high = theta_mid
     theta = (theta_low + theta_high) / 2
 
-    direction = (math.cos(theta), -math.sin(theta))
-    to_ventricle = (-math.sin(theta), -math.cos(theta))  # unit normal from the mid-line to the fluid side
-
-    def offset(point, vector, distance):
-        return (point[0] + distance * vector[0], point[1] + distance * vector[1])
-
-    hinge_mid = offset(hinge_ventricular, to_ventricle, -t / 2)
+    hinge_mid = offset(hinge_ventricular, to_ventricle(theta), -t / 2)
     s1 = straight_length(theta)
-    bend_start_mid = offset(hinge_mid, direction, s1)
-    bend_centre = offset(bend_start_mid, to_ventricle, radius)
-    coaptation_top_y = bend_centre[1]
-    tip_y = coaptation_top_y - coaptation
+    bend_start_mid = offset(hinge_mid, direction(theta), s1)
+    bend_centre = offset(bend_start_mid, to_ventricle(theta), radius)
+    coaptation_top_mid = offset(bend_centre, to_ventricle(coaptation_direction), -radius)
+    tip_mid = offset(coaptation_top_mid, direction(coaptation_direction), coaptation)
+    normal = to_ventricle(coaptation_direction)
     outline = LeafletOutline(
         annular_angle=theta,
         straight_length=s1,
-        bend_angle=math.pi / 2 - theta,
+        bend_angle=coaptation_direction - theta,
         hinge_ventricular=hinge_ventricular,
-        hinge_atrial=offset(hinge_ventricular, to_ventricle, -t),
-        bend_start_ventricular=offset(bend_start_mid, to_ventricle, t / 2),
-        bend_start_atrial=offset(bend_start_mid, to_ventricle, -t / 2),
+        hinge_atrial=offset(hinge_ventricular, to_ventricle(theta), -t),
+        bend_start_ventricular=offset(bend_start_mid, to_ventricle(theta), t / 2),
+        bend_start_atrial=offset(bend_start_mid, to_ventricle(theta), -t / 2),
         bend_centre=bend_centre,
-        coaptation_ventricular=(coaptation_mid_x - t / 2, coaptation_top_y),
-        coaptation_atrial=(coaptation_mid_x + t / 2, coaptation_top_y),
-        tip_ventricular=(coaptation_mid_x - t / 2, tip_y),
-        tip_atrial=(coaptation_mid_x + t / 2, tip_y),
+        coaptation_ventricular=offset(coaptation_top_mid, normal, t / 2),
+        coaptation_atrial=offset(coaptation_top_mid, normal, -t / 2),
+        tip_ventricular=offset(tip_mid, normal, t / 2),
+        tip_atrial=offset(tip_mid, normal, -t / 2),
     )
+    tip_y = min(outline.tip_ventricular[1], outline.tip_atrial[1])
     b = params.lv_long_semi_axis
     # The hinge is on the wall and the ventricle is convex: the leaflet is inside if its other ventricular
     # corners are. Its tips must stay in the upper half of the ventricle, well away from the apex inlet.

@@ -449,13 +449,18 @@ class ContactPair:
         pmin = comm.allreduce(float(np.min(p[active], initial=np.inf)), op=MPI.MIN)
         gmin = comm.allreduce(float(np.min(g[own], initial=np.inf)), op=MPI.MIN)
         x = self.prefix
+        # The mean pressure over the zone: on P2 faces the node-to-segment pressure alternates between vertex
+        # and mid-edge nodes inside a wide zone (measured +-30% in the mitral run), which the maximum picks up
+        # and the force per width does not (mesh-converged where the maximum is not).
+        mean = float(np.hypot(*force)) / width if width > 0 else 0.0
         return {f"{x}_pressure_max": pmax, f"{x}_pressure_min": pmin if np.isfinite(pmin) else 0.0,
+                f"{x}_pressure_mean": mean,
                 f"{x}_width": width, f"{x}_force_x": force[0], f"{x}_force_y": force[1],
                 f"{x}_force": float(np.hypot(*force)), f"{x}_min_gap": gmin if np.isfinite(gmin) else self.g_far}
 
     def names(self):
-        return [f"{self.prefix}_{n}" for n in ("pressure_max", "pressure_min", "width", "force_x", "force_y",
-                                               "force", "min_gap")]
+        return [f"{self.prefix}_{n}" for n in ("pressure_max", "pressure_min", "pressure_mean", "width", "force_x",
+                                               "force_y", "force", "min_gap")]
 
 
 class Contact:

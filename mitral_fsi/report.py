@@ -635,11 +635,27 @@ DEFINITION_NOTES = """\
 
 
 def _profile_tables(run: "RunValues", times) -> list[str]:
-    """Tables of the radial_profile and line_flux quantities at ``times`` (none if the run has neither)."""
+    """Tables of the contact zone and of the radial_profile and line_flux quantities at ``times`` (none of a
+    kind the run does not have)."""
     columns = run.rows[0].keys() if run.rows else ()
     profiles = [c.removesuffix("_radial_strain_0") for c in columns if c.endswith("_radial_strain_0")]
     fluxes = [c.removesuffix("_forward_at") for c in columns if c.endswith("_forward_at")]
+    contacts = [c.removesuffix("_pressure_mean") for c in columns
+                if c.startswith("contact") and c.endswith("_pressure_mean")]
     lines = []
+    if contacts:
+        lines += ["", "## The contact zone", "",
+                  "Width: the deformed length of the slave face in contact; force: the contact force per unit "
+                  "depth; mean pressure: force / width. The maximum is a nodal value (the seed's Table 3 column), "
+                  "the mean is the one that converges under mesh refinement.", ""]
+        header = ["t (s)", "pair", "width (mm)", "force (N/m)", "mean pressure (Pa)", "max pressure (Pa)"]
+        lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        for t in times:
+            row = nearest_row(run.rows, t)
+            for name in contacts:
+                cells = [format_value(row[f"{name}_width"] * 1e3), format_value(row[f"{name}_force"]),
+                         format_value(row[f"{name}_pressure_mean"]), format_value(row[f"{name}_pressure_max"])]
+                lines.append("| " + " | ".join([f"{row['time']:.6g}", name] + cells) + " |")
     if profiles:
         bands = sum(1 for c in columns if c.startswith(f"{profiles[0]}_radial_strain_"))
         lines += ["", "## Radial strain and stress along the leaflets (band means, base to free edge)", "",

@@ -60,8 +60,10 @@ def hertz_errors(sim, R, Es):
     x, p = prof[:, 0], prof[:, 2]
     core = np.abs(x) < 0.8 * b_h
     profile = float(np.max(np.abs(p[core] - p0_h * np.sqrt(1.0 - (x[core] / b_h) ** 2))) / p0_h)
+    # Hertz's mean pressure over the zone, P / (2 b) = pi p0 / 4 (the mean of the half-ellipse)
+    mean = (q["contact_pressure_mean"] - np.pi * p0_h / 4) / (np.pi * p0_h / 4)
     return dict(b=(b - b_h) / b_h, p0=(p0 - p0_h) / p0_h, profile=profile, nodes_in_core=int(core.sum()),
-                P=P, b_hertz=b_h, p0_hertz=p0_h)
+                P=P, b_hertz=b_h, p0_hertz=p0_h, mean=mean)
 
 
 @pytest.fixture(scope="module")
@@ -82,6 +84,7 @@ def test_cylinder_on_block_matches_hertz(plane):
     assert abs(err["b"]) < 0.05 and abs(err["p0"]) < 0.05, err      # measured +0.3 %, -1.6 %
     assert err["profile"] < 0.10 and err["nodes_in_core"] >= 10, err
     assert 0.05 < err["b_hertz"] / R1 < 0.15, err                     # small strain, b << R
+    assert abs(err["mean"]) < 0.05, err                               # measured -0.3 %
 
 
 def test_two_cylinders_match_hertz(two_cylinders):
@@ -89,6 +92,7 @@ def test_two_cylinders_match_hertz(two_cylinders):
     err = hertz_errors(two_cylinders, R, e_star((E1, NU1), (E_LOWER, NU_LOWER)))
     assert abs(err["b"]) < 0.05 and abs(err["p0"]) < 0.05, err      # measured +1.4 %, -2.7 %
     assert err["profile"] < 0.10 and err["nodes_in_core"] >= 10, err
+    assert abs(err["mean"]) < 0.05, err                               # measured -1.3 %
 
 
 def test_rigid_obstacle_is_a_clamped_master():

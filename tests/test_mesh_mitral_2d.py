@@ -16,10 +16,13 @@ from mpi4py import MPI
 
 from mitral_fsi.meshes import mitral_2d
 from mitral_fsi.meshes.mitral_2d import CELL_TAGS, FACET_TAGS, Parameters
-from conftest import assert_build_is_deterministic, build_mesh_data
+from mitral_fsi.config import load_scene
+from conftest import CONFIGS, assert_build_is_deterministic, build_mesh_data
 
 comm = MPI.COMM_WORLD
 PARAMS = Parameters()
+# The main scene's geometry: longer coaptation zones tilted towards each other, meeting only at the tips.
+SCENE_PARAMS = load_scene(CONFIGS / "mitral_systole.yaml").mesh.parameters
 FLUID = CELL_TAGS["fluid"]
 SIDES = ("anterior", "posterior")
 LEAFLET = {side: CELL_TAGS[f"{side}_leaflet"] for side in SIDES}
@@ -31,14 +34,19 @@ def mesh_from_builder(params: Parameters, refinement: int):
     return build_mesh_data(mitral_2d.build, params, refinement)
 
 
-@pytest.fixture(scope="module")
-def mesh_data():
-    return mesh_from_builder(PARAMS, 0)
+@pytest.fixture(scope="module", params=[PARAMS, SCENE_PARAMS], ids=["builder_defaults", "mitral_systole"])
+def params(request):
+    return request.param
 
 
 @pytest.fixture(scope="module")
-def mesh_data_refined():
-    return mesh_from_builder(PARAMS, 1)
+def mesh_data(params):
+    return mesh_from_builder(params, 0)
+
+
+@pytest.fixture(scope="module")
+def mesh_data_refined(params):
+    return mesh_from_builder(params, 1)
 
 
 def assemble(integrand) -> float:
@@ -110,7 +118,7 @@ def test_every_local_cell_is_tagged(mesh_data):
     assert np.all(np.isin(tag_of_local_cells(mesh_data), list(CELL_TAGS.values())))
 
 
-def test_leaflets_have_equal_areas_close_to_length_times_thickness(mesh_data):
+def test_leaflets_have_equal_areas_close_to_length_times_thickness(mesh_data, params):
     one = fem.Constant(mesh_data.mesh, 1.0)
     dx = ufl.Measure("dx", domain=mesh_data.mesh, subdomain_data=mesh_data.cell_tags)
     areas = {side: assemble(one * dx(LEAFLET[side])) for side in SIDES}
@@ -118,25 +126,25 @@ def test_leaflets_have_equal_areas_close_to_length_times_thickness(mesh_data):
     assert areas["anterior"] == pytest.approx(areas["posterior"], rel=1e-12)
     # The exact strip has area length x thickness; the bend is meshed by chords, whose polygon has less area
     # (by 0.16% of the leaflet at refinement 0).
-    nominal = PARAMS.leaflet_length * PARAMS.leaflet_thickness
+    nominal = params.leaflet_length * params.leaflet_thickness
     assert nominal * (1 - 5e-3) <= areas["posterior"] <= nominal * (1 + 1e-12)
 
 
-def test_straight_boundary_lengths(mesh_data):
+def test_straight_boundary_lengths(mesh_data, params):
     one = fem.Constant(mesh_data.mesh, 1.0)
     ds = ufl.Measure("ds", domain=mesh_data.mesh, subdomain_data=mesh_data.facet_tags)
-    inlet_half_width = PARAMS.lv_short_semi_axis * math.sqrt(
-        1 - (PARAMS.apex_inlet_y / PARAMS.lv_long_semi_axis) ** 2)
+    inlet_half_width = params.lv_short_semi_axis * math.sqrt(
+        1 - (params.apex_inlet_y / params.lv_long_semi_axis) ** 2)
     lengths = {
         "apex_inlet": 2 * inlet_half_width,
-        "aortic_outlet": PARAMS.aortic_width,
-        "coaptation_seal": PARAMS.contact_gap,
-        "contact_anterior": PARAMS.coaptation_length,
-        "contact_posterior": PARAMS.coaptation_length,
-        "tip_anterior": PARAMS.leaflet_thickness,
-        "tip_posterior": PARAMS.leaflet_thickness,
-        "annulus_anterior": PARAMS.leaflet_thickness,
-        "annulus_posterior": PARAMS.leaflet_thickness,
+        "aortic_outlet": params.aortic_width,
+        "coaptation_seal": params.contact_gap,
+        "contact_anterior": params.coaptation_length,
+        "contact_posterior": params.coaptation_length,
+        "tip_anterior": params.leaflet_thickness,
+        "tip_posterior": params.leaflet_thickness,
+        "annulus_anterior": params.leaflet_thickness,
+        "annulus_posterior": params.leaflet_thickness,
     }
     for name, length in lengths.items():
         if name.startswith("tip"):  # the tip is wetted: an interior facet, measured by its segments
@@ -192,14 +200,20 @@ def reflect(points: np.ndarray) -> np.ndarray:
     return points * [-1, 1] + [2 * PARAMS.valve_centre_x, 0]
 
 
+# gmsh's transfinite interpolation rounds differently on the two leaflets: measured up to 3.6e-12 m on the
+# scene's (tilted, 24 mm) leaflets, 1e-18 m on the builder's defaults. A mesh that is not a mirror image is off
+# by a fraction of an element (> 1e-5 m), so 1e-10 m separates the two by five orders of magnitude either way.
+MIRROR_ROUNDING = 1e-10  # m
+
+
 def same_point_sets(first: np.ndarray, second: np.ndarray) -> None:
     """Every point of each set has a partner in the other at rounding distance (and the sets are equal in size)."""
     assert first.shape == second.shape
     distances = np.linalg.norm(first[:, None, :] - second[None, :, :], axis=2)
-    assert distances.min(axis=0).max() < 1e-12 and distances.min(axis=1).max() < 1e-12
+    assert distances.min(axis=0).max() < MIRROR_ROUNDING and distances.min(axis=1).max() < MIRROR_ROUNDING
 
 
-def test_leaflet_meshes_are_mirror_images(mesh_data):
+def test_leaflet_meshes_are_mirror_images(mesh_data, params):
     """Same geometry and same mesh: the anterior leaflet reflected about the centre line is the posterior."""
     vertices = {side: cell_nodes(mesh_data, owned_cells(mesh_data, LEAFLET[side]))[1] for side in SIDES}
     same_point_sets(reflect(vertices["anterior"]), vertices["posterior"])
@@ -207,10 +221,16 @@ def test_leaflet_meshes_are_mirror_images(mesh_data):
     same_point_sets(reflect(centroids["anterior"]), centroids["posterior"])
 
 
-def test_contact_boundaries_have_the_papers_vertex_count(mesh_data):
+def test_contact_boundaries_have_the_papers_vertex_count(mesh_data, params):
+    """The builder's defaults give the paper's 21 contact vertices per leaflet (Table 2); the scene's 10 mm
+    coaptation zones keep the defaults' 0.2 mm edges (51 vertices), so the contact zone (~2 mm at 0.3 s) is
+    resolved by ~10 edges instead of 4."""
+    expected = round(params.coaptation_length / params.size_contact) + 1
+    if params == PARAMS:
+        assert expected == CONTACT_VERTICES_AT_REFINEMENT_0
     for side in SIDES:
         _, numbers = facet_segments(mesh_data, f"contact_{side}")
-        assert len(np.unique(numbers)) == CONTACT_VERTICES_AT_REFINEMENT_0, side
+        assert len(np.unique(numbers)) == expected, side
 
 
 def point_to_segments_distance(points: np.ndarray, segments: np.ndarray) -> float:
@@ -221,12 +241,38 @@ def point_to_segments_distance(points: np.ndarray, segments: np.ndarray) -> floa
     return float(np.linalg.norm(offset - along[..., None] * direction, axis=2).min())
 
 
-def test_contact_boundaries_are_one_gap_apart(mesh_data):
+def test_contact_boundaries_are_one_gap_apart(mesh_data, params):
     segments = {side: facet_segments(mesh_data, f"contact_{side}")[0] for side in SIDES}
     # The least distance between two polylines that do not cross is from a vertex of one to the other.
     distance = min(point_to_segments_distance(segments[a].reshape(-1, 2), segments[b])
                    for a, b in (SIDES, SIDES[::-1]))
-    assert distance == pytest.approx(PARAMS.contact_gap, rel=1e-9)
+    assert distance == pytest.approx(params.contact_gap, rel=1e-9)
+
+
+def test_contact_faces_lean_at_the_coaptation_angle_and_meet_only_at_the_tips(mesh_data, params):
+    """Each contact face is straight, at coaptation_angle from the vertical, and rises away from the valve's
+    centre line (0: the parallel slit); the two faces are closest at their lower ends, the tips, across the
+    seal, and diverge upwards as a wedge of angle 2 x coaptation_angle."""
+    sign = {"posterior": -1.0, "anterior": 1.0}  # the side of the centre line each leaflet is on
+    for side in SIDES:
+        points, _ = facet_segments(mesh_data, f"contact_{side}")
+        points = points.reshape(-1, 2)
+        lowest, highest = points[np.argmin(points[:, 1])], points[np.argmax(points[:, 1])]
+        chord = highest - lowest
+        assert np.linalg.norm(chord) == pytest.approx(params.coaptation_length, rel=1e-10), side
+        # straight: every vertex on the chord
+        offset = points - lowest
+        off_line = np.abs(offset[:, 0] * chord[1] - offset[:, 1] * chord[0]) / np.linalg.norm(chord)
+        assert off_line.max() < 1e-12, side
+        # leaning: the upper end farther from the centre line by coaptation_length sin(angle)
+        assert sign[side] * chord[0] == pytest.approx(
+            params.coaptation_length * math.sin(params.coaptation_angle), abs=1e-12), side
+        assert sign[side] * (lowest[0] - params.valve_centre_x) == pytest.approx(params.contact_gap / 2,
+                                                                                 rel=1e-9), side
+    tops = [facet_segments(mesh_data, f"contact_{side}")[0].reshape(-1, 2) for side in SIDES]
+    width_at_top = abs(tops[0][np.argmax(tops[0][:, 1]), 0] - tops[1][np.argmax(tops[1][:, 1]), 0])
+    assert width_at_top == pytest.approx(
+        params.contact_gap + 2 * params.coaptation_length * math.sin(params.coaptation_angle), rel=1e-9)
 
 
 def test_fluid_is_connected(mesh_data):
@@ -252,10 +298,12 @@ def test_fluid_is_connected(mesh_data):
     assert len({root(c) for c in parent}) == 1
 
 
-def test_cell_counts_and_refinement(mesh_data, mesh_data_refined):
+def test_cell_counts_and_refinement(mesh_data, mesh_data_refined, params):
     counts = [data.mesh.topology.index_map(2).size_global for data in (mesh_data, mesh_data_refined)]
-    # Close to the paper's 1150 triangles at refinement 0.
-    assert 1000 <= counts[0] <= 1500
+    # Close to the paper's 1150 triangles at refinement 0 on the builder's defaults (the scene's longer,
+    # finely divided coaptation zones add ~400).
+    if params == PARAMS:
+        assert 1000 <= counts[0] <= 1500
     # The leaflets are structured: exactly 4x. The fluid grows by a bit less than 4x from refinement 0,
     # where its boundary vertices (a third of its vertices, on the finely divided leaflet faces) are many
     # against its interior ones: a triangulation has 2 x interior + boundary - 2 triangles, and refining
@@ -267,7 +315,7 @@ def test_cell_counts_and_refinement(mesh_data, mesh_data_refined):
     assert 3.0 <= counts[1] / counts[0] <= 4.5
     # Sizes halve: the contact boundary has twice the edges.
     _, numbers = facet_segments(mesh_data_refined, "contact_anterior")
-    assert len(np.unique(numbers)) == 2 * (CONTACT_VERTICES_AT_REFINEMENT_0 - 1) + 1
+    assert len(np.unique(numbers)) == 2 * round(params.coaptation_length / params.size_contact) + 1
 
 
 def test_leaflets_are_at_least_two_elements_thick(mesh_data):
@@ -299,6 +347,8 @@ def test_build_is_deterministic():
     {"leaflet_bend_radius": 0.0004},  # the ventricular face would fold over itself in the bend
     {"leaflet_length": 0.06},  # the tips would reach down towards the apex
     {"size_contact": 0.0},
+    {"coaptation_angle": -0.1},  # the faces would cross below the tips
+    {"coaptation_angle": 0.6, "leaflet_length": 0.024, "coaptation_length": 0.012},  # would overshoot the centre
 ])
 def test_invalid_parameters_are_rejected(invalid):
     with pytest.raises(ValueError):

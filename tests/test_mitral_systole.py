@@ -7,7 +7,10 @@ new, so the numbers are compared with published ranges, not the seed's exact val
 - peak velocity magnitude in the ventricle 1.5-3.5 m/s (seed 2.39 m/s);
 - contact pressure positive and about an order of magnitude below the leaflet stress (seed 17.4 kPa against
   521 kPa at 0.3 s), a contact zone growing with the ventricular pressure, no penetration;
-- radial strain highest towards the free edge, lower at the annulus (seed; Chen et al. 2004), as band means;
+- radial strain highest towards the free edge, lowest at the annulus (seed; Chen et al. 2004): NOT reproduced
+  (a strict xfail records the numbers); what holds is the membrane mechanics (uniform tension, strains in the
+  ratio of the moduli);
+- the main contact zone above the clamped tips with a small gap beneath (seed: 75 um);
 - recirculation behind the posterior leaflet growing with the pressure (seed, Figure 2).
 """
 import numpy as np
@@ -46,30 +49,48 @@ def _radial_profile(q, leaflet: str, what: str = "strain") -> np.ndarray:
     return np.array([q[f"{leaflet}_radial_{what}_{k}"] for k in range(10)])
 
 
-@pytest.mark.parametrize("t", [0.1, 0.2, 0.3])
-def test_radial_strain_is_highest_towards_the_free_edge(systole, t):
+@pytest.mark.xfail(strict=True, reason="not reproduced: the leaflets' radial strain is a uniform membrane strain "
+                   "(dips at the bend and the clamped annulus), not rising from annulus to free edge")
+def test_radial_strain_rises_from_the_annulus_to_the_free_edge(systole):
     """The seed: peak strains towards the free edge, lowest towards the annulus (as Chen et al. 2004 measured
-    the radial strain rising from annulus to free edge). Measured here as the radial (annulus-to-tip) Green
-    strain averaged through the thickness in ten bands from the annulus (0) to the tip (9), a measure that
-    converges under refinement (bands move by < 1% from refinement 0 to 1, where the clamped corners' peaks
-    grow by 40%). Both leaflets, at 0.1, 0.2, 0.3 s: the largest band is in the distal fifth (bands 8-9,
-    the coaptation zone; measured: band 8), and the annulus band is at least 5% below the distal fifth's
-    mean (measured 12-13% below). Not reproduced in full: the profile is nearly uniform (a membrane; the
-    mid-leaflet bands are within 2% of the peak), and on the anterior leaflet the bend (band 7) is as low as
-    the annulus band; the pointwise peak strain sits at the clamped annulus corner, a singular value."""
-    q = _at(systole, t)
-    for leaflet in ("anterior", "posterior"):
-        strain = _radial_profile(q, leaflet)
-        assert np.all(strain > 0), (leaflet, strain)
-        assert np.argmax(strain) in (8, 9), (leaflet, strain)
-        assert strain[0] < 0.95 * strain[8:].mean(), (leaflet, strain)
+    the radial strain rising from annulus to free edge). Measured as the radial (annulus-to-tip) Green strain
+    averaged through the thickness in ten bands from the annulus (0) to the tip (9), a measure that converges
+    under refinement where the clamped corners' peaks do not. Asked: the distal half above the proximal half by
+    5% and the annulus band the lowest, on both leaflets at 0.1, 0.2, 0.3 s. Measured at 0.3 s: proximal /
+    distal halves 0.0230 / 0.0235 (anterior) and 0.0568 / 0.0578 (posterior), 2% apart (at 0.1 s equal); the
+    lowest band is the bend (band 5, anterior 0.0216 against 0.0219 at the annulus) or the annulus (posterior
+    0.0534); the peak is band 8 (0.0248 / 0.0607, the contact zone). Nor do the surface
+    strains rise (band means over each face, which include the bending): the largest is at the annulus hinge
+    (posterior ventricular face 0.136 at refinement 0, 0.124 at 1), then at the bend (0.128)."""
+    for t in (0.1, 0.2, 0.3):
+        q = _at(systole, t)
+        for leaflet in ("anterior", "posterior"):
+            strain = _radial_profile(q, leaflet)
+            assert strain[5:].mean() > 1.05 * strain[:5].mean(), (t, leaflet, strain)
+            assert np.argmin(strain) == 0, (t, leaflet, strain)
+
+
+def test_radial_strain_is_the_membrane_strain_of_one_tension_on_both_leaflets(systole):
+    """Both leaflets carry the same pressure over the same span, so the same membrane tension (next test): their
+    radial strains then stand in the inverse ratio of their Young's moduli, 5 / 2 MPa = 2.5, up to a large-
+    strain (Saint Venant-Kirchhoff) correction and the leaflets' slightly different tensions, together within
+    the 5% asked here.
+    Measured on the leaflet means of the band profiles: 2.56, 2.52, 2.46 at 0.1, 0.2, 0.3 s (falling as the
+    correction, a factor sqrt((1 + 2 eps_A) / (1 + 2 eps_P)) = 0.99-0.97 here, grows). And each profile is
+    nearly uniform, as a membrane's is: every band within 20% of the leaflet's peak band (measured >= 0.85)."""
+    for t in (0.1, 0.2, 0.3):
+        q = _at(systole, t)
+        anterior, posterior = _radial_profile(q, "anterior"), _radial_profile(q, "posterior")
+        assert posterior.mean() / anterior.mean() == pytest.approx(2.5, rel=0.05), (t, anterior, posterior)
+        for strain in (anterior, posterior):
+            assert strain.min() > 0.8 * strain.max(), (t, strain)
 
 
 def test_radial_stress_is_a_membrane_tension_of_the_pressure_load(systole):
     """Through-thickness mean radial stress: nearly uniform along each leaflet (a membrane carries a constant
-    tension; measured: smallest band >= 0.89 of the largest), the same on both leaflets (they carry the same
-    pressure over the same span: means within 1.8%) and growing with the ventricular pressure (measured
-    49, 96, 138 kPa at 0.1, 0.2, 0.3 s). The seed's peak radial stress (0.36 MPa) is a surface value with bending."""
+    tension; measured: smallest band >= 0.93 of the largest), the same on both leaflets (they carry the same
+    pressure over the same span: means within 4.6%) and growing with the ventricular pressure (measured
+    52, 98, 140 kPa on the posterior leaflet at 0.1, 0.2, 0.3 s). The seed's peak radial stress (0.36 MPa) is a surface value with bending."""
     means = []
     for t in (0.1, 0.2, 0.3):
         q = _at(systole, t)
@@ -122,16 +143,59 @@ def test_contact_pressure_is_positive_and_about_an_order_of_magnitude_below_the_
     assert 0.01 < ratio < 0.2, (q["contact_pressure_max"], q["von_mises_max"])
 
 
+def test_mean_contact_pressure_is_about_the_ventricular_pressure(systole):
+    """The ventricular pressure on the coaptation zones' outer faces presses them together: the mean pressure
+    over the contact zone (force / width) is of the order of the apex pressure, 16.1 kPa at 0.3 s (asked: within
+    a factor 2; measured 19.6 kPa at refinements 0 and 1 (19.5), where the nodal maximum moves from 32.4 to
+    25.4 kPa: it alternates between the P2 vertex and mid-edge nodes of the zone, as contact_profile.csv
+    shows). The seed's 17.4 kPa is its maximum on 21 contact vertices."""
+    q = systole.records[-1].quantities
+    assert q["contact_pressure_mean"] == pytest.approx(q["contact_force"] / q["contact_width"], rel=1e-12)
+    assert q["contact_pressure_mean"] < q["contact_pressure_max"], q
+    apex = 16000.0 + 100.0  # P = 16 kPa t / T + 100 Pa at t = T
+    assert 0.5 * apex < q["contact_pressure_mean"] < 2.0 * apex, q["contact_pressure_mean"]
+
+
 def test_contact_zone_grows_with_the_ventricular_pressure(systole):
-    """The leaflets first move apart in the coaptation zone (the 2 um gap opens to 5.5 um by 0.155 s), then
-    close: contact engages at 0.195 s (measured), so at 0.1 s the zone is empty and from 0.2 s on it grows."""
+    """As in the seed (Table 3: contact pressure from 0.1 s on), the leaflets touch by t = 0.1 s (measured: from
+    t = 0.1 s, zone 0.11 mm wide; at refinement 1 the gap is 5 um at 0.0975 s) and the zone, its force and its
+    peak pressure then grow with the ventricular pressure."""
     q = {t: _at(systole, t) for t in (0.1, 0.2, 0.25, 0.3)}
     widths = [q[t]["contact_width"] for t in (0.1, 0.2, 0.25, 0.3)]
     forces = [q[t]["contact_force"] for t in (0.1, 0.2, 0.25, 0.3)]
-    assert widths[0] == 0.0 and forces[0] == 0.0, q[0.1]
-    assert 0 < widths[1] < widths[2] < widths[3] and 0 < forces[1] < forces[2] < forces[3], (widths, forces)
-    pressures = [q[t]["contact_pressure_max"] for t in (0.2, 0.25, 0.3)]
-    assert pressures[0] < pressures[1] < pressures[2], pressures
+    assert 0 < widths[0] < widths[1] < widths[2] < widths[3], widths
+    assert 0 < forces[0] < forces[1] < forces[2] < forces[3], forces
+    pressures = [q[t]["contact_pressure_max"] for t in (0.1, 0.2, 0.25, 0.3)]
+    assert pressures[0] < pressures[1] < pressures[2] < pressures[3], pressures
+
+
+def _contact_profile(systole, t: float) -> dict[str, np.ndarray]:
+    """contact_profile.csv at time t: position along the posterior slave face from its tip end, pressure, gap
+    (NaN where no master segment faces the node)."""
+    import csv
+    systole.comm.Barrier()  # rank 0 wrote it
+    with open(systole.output_dir / "contact_profile.csv", newline="") as f:
+        rows = [r for r in csv.DictReader(f) if abs(float(r["time"]) - t) < 1e-9]
+    return {"position": np.array([float(r["position"]) for r in rows]),
+            "pressure": np.array([float(r["contact_pressure"]) for r in rows]),
+            "gap": np.array([float(r["gap"]) if r["gap"] else np.nan for r in rows])}
+
+
+@pytest.mark.parametrize("t", [0.2, 0.3])
+def test_main_contact_zone_is_above_the_tips_with_a_small_gap_beneath(systole, t):
+    """The seed (discussion): "the small gap (75 um) predicted between the leaflets towards their free edge
+    beneath the main contact zone". Here, from contact_profile.csv: the nodes in contact form one zone that
+    starts more than two leaflet thicknesses (2 mm) above the clamped tips (measured 3.1 / 2.7 mm at 0.2 /
+    0.3 s, 2.7 mm at 0.3 s on refinement 1 too), beneath it the leaflets stay apart, and the widest gap there
+    is the seed's 75 um within a factor 2 (measured 67 / 56 um; 54 um at 0.3 s on refinement 1)."""
+    profile = _contact_profile(systole, t)
+    touching = np.flatnonzero(profile["pressure"] > 0)
+    assert touching.size > 0 and np.all(np.diff(touching) == 1), touching  # one zone
+    zone_start = profile["position"][touching[0]]
+    assert zone_start > 2e-3, zone_start
+    beneath = profile["gap"][:touching[0]]
+    assert np.all(beneath[1:] > 0), beneath  # the first node is the tip corner, clamped 2 um from the other
+    assert 37.5e-6 < np.nanmax(beneath) < 150e-6, np.nanmax(beneath)
 
 
 def test_no_penetration_beyond_the_tolerance(systole):
@@ -192,17 +256,12 @@ def test_contact_quantities_do_not_depend_on_the_rank_count(systole, shared_tmp)
 
 
 def test_contact_profile_has_every_slave_node_and_the_tables_pressure(systole):
-    """contact_profile.csv (Figure 3b's data): per output time the 41 nodes of the P2 slave face (20 edges along
-    the 4 mm coaptation length), ordered along it from 0 to 4 mm, with the same pressure maximum as the
+    """contact_profile.csv (Figure 3b's data): per output time the 101 nodes of the P2 slave face (50 edges along
+    the 10 mm coaptation length), ordered along it from 0 to 10 mm, with the same pressure maximum as the
     quantities table, which is computed apart (ContactPair.quantities)."""
-    import csv
-    systole.comm.Barrier()  # rank 0 wrote it
-    with open(systole.output_dir / "contact_profile.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
     for t in (0.2, 0.3):
-        at_t = [r for r in rows if abs(float(r["time"]) - t) < 1e-9]
-        position = np.array([float(r["position"]) for r in at_t])
-        assert len(at_t) == 41 and np.all(np.diff(position) > 0), len(at_t)
-        assert position[0] == 0.0 and position[-1] == pytest.approx(4e-3, rel=1e-9)
-        pressure = max(float(r["contact_pressure"]) for r in at_t)
-        assert pressure == pytest.approx(_at(systole, t)["contact_pressure_max"], rel=1e-12)
+        profile = _contact_profile(systole, t)
+        position = profile["position"]
+        assert len(position) == 101 and np.all(np.diff(position) > 0), len(position)
+        assert position[0] == 0.0 and position[-1] == pytest.approx(10e-3, rel=1e-9)
+        assert profile["pressure"].max() == pytest.approx(_at(systole, t)["contact_pressure_max"], rel=1e-12)

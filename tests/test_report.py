@@ -164,3 +164,18 @@ def test_report_lists_the_radial_profiles_and_the_fluxes_of_the_run(short_run):
         csv_row = by_time[float(row["t (s)"])]
         assert row["forward (m²/s)"] == format_value(float(csv_row["posterior_pocket_flux_forward"]))
         assert row["backward at (mm)"] == format_value(float(csv_row["posterior_pocket_flux_backward_at"]) * 1e3)
+
+
+def test_report_lists_the_contact_zone_of_the_run(short_run):
+    """The contact-zone table repeats the CSV's width, force and pressures (the short run has no contact yet;
+    test_mitral_systole checks the mean pressure of an engaged zone)."""
+    text = write_report(short_run, times=TIMES).read_text()
+    by_time = {float(r["time"]): r for r in _csv_rows(short_run)}
+    rows = _markdown_table(text, "The contact zone")
+    assert [r["pair"] for r in rows] == ["contact"] * len(TIMES)
+    for row in rows:
+        csv_row = {k: float(v) for k, v in by_time[float(row["t (s)"])].items()}
+        assert row["width (mm)"] == format_value(csv_row["contact_width"] * 1e3)
+        assert row["max pressure (Pa)"] == format_value(csv_row["contact_pressure_max"])
+        assert row["force (N/m)"] == format_value(csv_row["contact_force"])
+        assert row["mean pressure (Pa)"] == format_value(csv_row["contact_pressure_mean"])
