@@ -9,13 +9,16 @@
 # apart (seed: "the small gap (75 um) ... beneath the main contact zone"); penetration < 1e-10 m.
 # At t = 0.3 s: von Mises max 448 kPa, sigma_x max 542 kPa, sigma_y max 366 kPa, eps_x max 0.158, eps_y max
 # 0.119, speed max 2.10 m/s (seed, Tables 3-4: 521, 583, 359 kPa, 0.194, 0.126, 2.39 m/s); at 0.2 s von Mises
-# 324 kPa, eps_y 0.098 (seed 314 kPa, 0.099). The peaks sit at the clamped corners and grow with refinement;
-# the contact zone, force and mean pressure do not (refinement 1: 2.7-4.9 mm, 46.2 N/m, 19.5 kPa, gap 54 um).
+# 324 kPa, eps_y 0.098 (seed 314 kPa, 0.099). The peaks sit at the clamped corners and grow with refinement
+# (von Mises 448 / 618 / 788 kPa at refinements 0 / 1 / 2: 14107 / 39450 / 133853 dofs, 60 / 195 / 974 s);
+# the contact zone, force and mean pressure do not (refinement 1 / 2: 2.70 / 2.68-4.90 mm, 46.2 / 46.2 N/m,
+# 19.5 / 19.4 kPa, gap beneath 54 / 54 um; nodal max 25.4 kPa on both). dt = 0.0025 s changes none of these
+# beyond the third digit (benchmarks/mitral_systole.py).
 # Radial strain (band means, output.quantities below): a uniform membrane strain (bands within 15%), in the
 # ratio of the moduli between the leaflets (posterior / anterior 2.46-2.56); it does NOT rise from the annulus
 # to the free edge as the seed reports (tests/test_mitral_systole.py, strict xfail). Behind the posterior
 # leaflet a downward stream along the wall appears from t = 0.25 s (backward / forward flux through the cut
-# 0.03 at 0.25 s, 0.52 at 0.3 s at refinement 0). Measured on the builder's default leaflets: the apex
+# 0.03 at 0.25 s, 0.53 at 0.3 s at refinement 0, over-predicted: 0.078 / 0.083 at refinements 1 / 2). Measured on the builder's default leaflets: the apex
 # pressure inlet needs the backflow term (on by default for pressure boundaries; without it the flow blew up at
 # the apex at t = 0.234 s), and without streamline diffusion the run stopped at t = 0.06 s.
 name: mitral_systole

@@ -104,17 +104,17 @@ def test_radial_stress_is_a_membrane_tension_of_the_pressure_load(systole):
 
 def test_flow_recirculates_behind_the_posterior_leaflet_as_the_pressure_rises(systole):
     """The seed (Figure 2): recirculation behind the posterior leaflet develops with the rising pressure.
-    Measured on the cut across the ventricle 4.7 mm below the tips, from the posterior wall to the valve's
+    Measured on the cut across the ventricle 4.8 mm below the tips, from the posterior wall to the valve's
     centre line (output.quantities posterior_pocket_flux, forward = up): up to 0.2 s all flow crosses it
     upwards (backward flux 0 at 0.1 s, 1e-3 of the forward at 0.2 s); from 0.25 s a downward stream along
-    the posterior wall appears and grows (backward / forward 0.03 at 0.25 s, 0.32 at 0.3 s) while the flow
-    nearer the valve still rises (flux-weighted positions 2.3 mm and 10.9 mm from the wall at 0.3 s): the
+    the posterior wall appears and grows (backward / forward 0.03 at 0.25 s, 0.53 at 0.3 s) while the flow
+    nearer the valve still rises (flux-weighted positions 2.8 mm and 11.0 mm from the wall at 0.3 s): the
     flow goes up beside the valve, turns under the posterior leaflet towards the wall and down along it.
     The pattern holds under refinement; its size converges from refinement 1 on, and refinement 0 (this
-    test's mesh, the seed's size) over-predicts it: backward / forward at 0.3 s 0.32, 0.076, 0.071 at
-    refinements 0, 1, 2 (benchmarks/mitral_systole.py; onset 0.25, 0.275, 0.225 s from the written P1 fields,
-    the downward stream within 2 mm of the posterior wall at all three). The test therefore asks for a
-    backward flux of at least 3% of the forward one at 0.3 s, which all three meshes give."""
+    test's mesh, the seed's size) over-predicts it: backward / forward at 0.3 s 0.53, 0.078, 0.083 at
+    refinements 0, 1, 2 (benchmarks/mitral_systole.py; at 0.25 s 0.032, 0.019, 0.026; the downward stream
+    2.8, 1.5, 1.4 mm from the posterior wall). The test therefore asks for a backward flux of at least 3% of
+    the forward one at 0.3 s, which all three meshes give."""
     flux = {t: {k.removeprefix("posterior_pocket_flux"): v for k, v in _at(systole, t).items()
                 if k.startswith("posterior_pocket_flux")} for t in (0.1, 0.2, 0.25, 0.3)}
     assert all(flux[t]["_forward"] > 0 for t in flux), flux
@@ -146,9 +146,9 @@ def test_contact_pressure_is_positive_and_about_an_order_of_magnitude_below_the_
 def test_mean_contact_pressure_is_about_the_ventricular_pressure(systole):
     """The ventricular pressure on the coaptation zones' outer faces presses them together: the mean pressure
     over the contact zone (force / width) is of the order of the apex pressure, 16.1 kPa at 0.3 s (asked: within
-    a factor 2; measured 19.6 kPa at refinements 0 and 1 (19.5), where the nodal maximum moves from 32.4 to
-    25.4 kPa: it alternates between the P2 vertex and mid-edge nodes of the zone, as contact_profile.csv
-    shows). The seed's 17.4 kPa is its maximum on 21 contact vertices."""
+    a factor 2; measured 19.6, 19.5, 19.4 kPa at refinements 0, 1, 2, where the nodal maximum is 32.4, 25.4,
+    25.4 kPa: at refinement 0 it alternates between the P2 vertex and mid-edge nodes of the zone, as
+    contact_profile.csv shows). The seed's 17.4 kPa is its maximum on 21 contact vertices."""
     q = systole.records[-1].quantities
     assert q["contact_pressure_mean"] == pytest.approx(q["contact_force"] / q["contact_width"], rel=1e-12)
     assert q["contact_pressure_mean"] < q["contact_pressure_max"], q
@@ -186,8 +186,9 @@ def test_main_contact_zone_is_above_the_tips_with_a_small_gap_beneath(systole, t
     """The seed (discussion): "the small gap (75 um) predicted between the leaflets towards their free edge
     beneath the main contact zone". Here, from contact_profile.csv: the nodes in contact form one zone that
     starts more than two leaflet thicknesses (2 mm) above the clamped tips (measured 3.1 / 2.7 mm at 0.2 /
-    0.3 s, 2.7 mm at 0.3 s on refinement 1 too), beneath it the leaflets stay apart, and the widest gap there
-    is the seed's 75 um within a factor 2 (measured 67 / 56 um; 54 um at 0.3 s on refinement 1)."""
+    0.3 s; 2.70 and 2.68 mm at 0.3 s on refinements 1 and 2), beneath it the leaflets stay apart, and the
+    widest gap there is the seed's 75 um within a factor 2 (measured 67 / 56 um; 54 um at 0.3 s on
+    refinements 1 and 2)."""
     profile = _contact_profile(systole, t)
     touching = np.flatnonzero(profile["pressure"] > 0)
     assert touching.size > 0 and np.all(np.diff(touching) == 1), touching  # one zone
