@@ -78,11 +78,13 @@ time:
 output:
   quantities:
     # the radial (annulus-to-free-edge) Green strain and Cauchy stress, through-thickness means in 10 bands
-    # from the annulus (0) to the tip (9): mesh-converged where the clamped corners' peaks are not
+    # from the annulus (0) to the tip (9): mesh-converged where the clamped corners' peaks are not;
+    # cartesian_strains adds the band means of eps_x
+    # and eps_y, the seed's Table 3 strains (its "peak radial strains of 12.6%" are its eps_y maximum)
     - {kind: radial_profile, name: anterior_radial, domain: anterior_leaflet, base: [annulus_anterior],
-       free_edge: [tip_anterior]}
+       free_edge: [tip_anterior], cartesian_strains: true}
     - {kind: radial_profile, name: posterior_radial, domain: posterior_leaflet, base: [annulus_posterior],
-       free_edge: [tip_posterior]}
+       free_edge: [tip_posterior], cartesian_strains: true}
     # the flow behind the posterior leaflet (the seed's recirculation, Figure 2): a cut across the ventricle
     # 4.8 mm below the tips, from the posterior wall (x = -26.24 mm there) to the valve's centre line; forward
     # is up, towards the leaflet

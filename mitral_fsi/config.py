@@ -362,13 +362,16 @@ class RadialProfile:
     k of ``bands`` equal phi intervals (k = 0 at the base), the area means of the radial Green strain t.E t
     and of the radial Cauchy stress n.sigma n (n = F t / |F t|, the radial direction carried to the current
     configuration): through-thickness (membrane) means, finite where the clamped corners make the peak values
-    grow without bound under refinement. Columns: <name>_strain_<k>, <name>_stress_<k>."""
+    grow without bound under refinement. Columns: <name>_strain_<k>, <name>_stress_<k>; with
+    ``cartesian_strains`` also <name>_eps_x_<k>, <name>_eps_y_<k>, the band means of the Green strain's x and y
+    components (the seed's Table 3 strains: its "peak radial strain" of 12.6% is its eps_y maximum)."""
 
     name: str
     domain: str
     base: tuple[str, ...]
     free_edge: tuple[str, ...]
     bands: int = field(default=10, metadata=rng(ge=2, le=100))
+    cartesian_strains: bool = False
     kind: Literal["radial_profile"] = "radial_profile"
 
 

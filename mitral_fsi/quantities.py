@@ -12,7 +12,7 @@ import ufl
 from dolfinx import fem, geometry, la
 from dolfinx.fem.petsc import LinearProblem
 
-from mitral_fsi.forms.postprocessing import directional_strain_and_stress
+from mitral_fsi.forms.postprocessing import directional_strain_and_stress, green_strain_components
 from .config import FluidForce, LineFlux, PointValue, RadialProfile, Scene
 from .schema import ConfigError
 
@@ -82,14 +82,16 @@ class PointValueEvaluator:
 
 
 class RadialProfileEvaluator:
-    """Band means of the radial Green strain and Cauchy stress of one solid body (config.RadialProfile)."""
+    """Band means of the radial Green strain and Cauchy stress (and optionally of the Cartesian Green strains)
+    of one solid body (config.RadialProfile)."""
 
     def __init__(self, quantity: RadialProfile, solid, path: str):
         domain = solid.domain
         msh = domain.mesh
         self.comm = msh.comm
         self.bands = quantity.bands
-        self.names = tuple(f"{quantity.name}_{what}_{k}" for what in ("strain", "stress") for k in range(self.bands))
+        measures = ("strain", "stress") + (("eps_x", "eps_y") if quantity.cartesian_strains else ())
+        self.names = tuple(f"{quantity.name}_{what}_{k}" for what in measures for k in range(self.bands))
         tdim = msh.topology.dim
         body_cells = domain.cell_tags.find(domain.cell_ids[quantity.domain])
         dx = ufl.Measure("dx", domain=msh, subdomain_data=domain.cell_tags,
@@ -130,7 +132,11 @@ class RadialProfileEvaluator:
         local = type(law)(float(law.lame_lambda.value), float(law.shear_modulus.value))
         strain, stress = directional_strain_and_stress(solid.displacement, local, direction)
         cell = ufl.TestFunction(fem.functionspace(msh, ("DG", 0)))
-        self._forms = [fem.form(strain * cell * dx), fem.form(stress * cell * dx)]
+        integrands = [strain, stress]
+        if quantity.cartesian_strains:
+            components = green_strain_components(solid.displacement)
+            integrands += [components["eps_x"], components["eps_y"]]
+        self._forms = [fem.form(integrand * cell * dx) for integrand in integrands]
         # the band of each owned body cell, by the mean of phi over the cell (fixed: phi is referential)
         n_owned = msh.topology.index_map(tdim).size_local
         self._cells = body_cells[body_cells < n_owned]

@@ -662,13 +662,17 @@ def _profile_tables(run: "RunValues", times) -> list[str]:
                   "Through-thickness means of the radial Green strain t·E·t and Cauchy stress n·σn in "
                   f"{bands} bands of the radial coordinate (0 = annulus ... {bands - 1} = tip; "
                   "`output.quantities` kind `radial_profile`): unlike the peaks above, which sit at the clamped "
-                  "corners, these converge under mesh refinement.", ""]
+                  "corners, these converge under mesh refinement. eps_x, eps_y (where the run has them: "
+                  "`cartesian_strains`): band means of the Green strain's Cartesian components, the seed's "
+                  "Table 3 strains.", ""]
         header = ["t (s)", "quantity"] + [str(k) for k in range(bands)]
         lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         for t in times:
             row = nearest_row(run.rows, t)
             for name in profiles:
-                for what, scale, unit in (("strain", 1.0, ""), ("stress", 1e-3, " (kPa)")):
+                measures = [("strain", 1.0, ""), ("stress", 1e-3, " (kPa)")]
+                measures += [(c, 1.0, "") for c in ("eps_x", "eps_y") if f"{name}_radial_{c}_0" in row]
+                for what, scale, unit in measures:
                     cells = [format_value(row[f"{name}_radial_{what}_{k}"] * scale) for k in range(bands)]
                     lines.append("| " + " | ".join([f"{row['time']:.6g}", f"{name} {what}{unit}"] + cells) + " |")
     if fluxes:

@@ -70,6 +70,23 @@ def test_radial_strain_rises_from_the_annulus_to_the_free_edge(systole):
             assert np.argmin(strain) == 0, (t, leaflet, strain)
 
 
+@pytest.mark.parametrize("t", [0.1, 0.2, 0.3])
+def test_the_seeds_strain_eps_y_rises_from_the_annulus_to_the_free_edge(systole, t):
+    """The seed's strain trend in the seed's own measure: its "peak radial strains of 12.6%" are its Table 3
+    eps_y maximum (0.126 at 0.3 s), so its radial strain is the Green strain's y component. Band means of eps_y
+    (output.quantities cartesian_strains) rise band by band from the annulus (0, the lowest) to the coaptation
+    zone (8) on both leaflets at 0.1, 0.2, 0.3 s, and the largest is in the distal fifth (measured at 0.3 s:
+    anterior -0.0169 ... 0.0244, posterior -0.0381 ... 0.0595; each band above the one before it up to band 8).
+    This is the leaflet's orientation more than its mechanics: eps_y is the radial strain where the leaflet
+    is near vertical (the coaptation zone) and the through-thickness (Poisson) strain where it is near
+    horizontal (at the annulus); the strain along the leaflet is uniform (the strict xfail above)."""
+    q = _at(systole, t)
+    for leaflet in ("anterior", "posterior"):
+        eps_y = _radial_profile(q, leaflet, "eps_y")
+        assert np.argmin(eps_y) == 0 and np.argmax(eps_y) in (8, 9), (leaflet, eps_y)
+        assert np.all(np.diff(eps_y[:9]) > 0), (leaflet, eps_y)
+
+
 def test_radial_strain_is_the_membrane_strain_of_one_tension_on_both_leaflets(systole):
     """Both leaflets carry the same pressure over the same span, so the same membrane tension (next test): their
     radial strains then stand in the inverse ratio of their Young's moduli, 5 / 2 MPa = 2.5, up to a large-

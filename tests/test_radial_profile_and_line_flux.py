@@ -72,24 +72,29 @@ def _stretched_strip_solid(domain: TaggedMesh):
 def _exact_band_means(bands: int):
     strain = lambda t: ((1 + STRETCH * t) ** 2 - 1) / 2  # noqa: E731
     stress = lambda t: (1 + STRETCH * t) * (LAMBDA + 2 * MU) * strain(t)  # noqa: E731
-    means = {"strain": [], "stress": []}
+    # E = strain e_theta e_theta with e_theta = (-sin theta, cos theta): E_xx = strain sin^2, E_yy = strain cos^2
+    eps_x = lambda t: strain(t) * np.sin(t) ** 2  # noqa: E731
+    eps_y = lambda t: strain(t) * np.cos(t) ** 2  # noqa: E731
+    means = {"strain": [], "stress": [], "eps_x": [], "eps_y": []}
     for k in range(bands):
         theta = np.linspace(k, k + 1, 2001) * ANGLE / bands
-        for name, f in (("strain", strain), ("stress", stress)):
+        for name, f in (("strain", strain), ("stress", stress), ("eps_x", eps_x), ("eps_y", eps_y)):
             means[name].append(np.trapezoid(f(theta), theta) / (theta[-1] - theta[0]))
     return means
 
 
 @pytest.mark.parametrize("n_along", [40, 80])
 def test_radial_profile_of_a_stretched_curved_strip_is_the_closed_form(n_along):
-    """Band means within 1e-6 of the closed form, relative to the largest (measured: 1.2e-8 at 40 cells along,
-    7e-9 at 80: the map is interpolated at the nodes of the polygon, whose cells are cut at the band edges)."""
+    """Band means within 1e-6 of the closed form, relative to the largest (measured: radial strain 1.2e-8 at 40
+    cells along, 7e-9 at 80; eps_x, eps_y 7.5e-8 at 40, 7.7e-9 at 80: the map is interpolated at the nodes of
+    the polygon, whose cells are cut at the band edges)."""
     bands = 5
     domain = _curved_strip(n_along, 4)
-    quantity = RadialProfile(name="strip", domain="strip", base=("base",), free_edge=("free_edge",), bands=bands)
+    quantity = RadialProfile(name="strip", domain="strip", base=("base",), free_edge=("free_edge",), bands=bands,
+                             cartesian_strains=True)
     values = RadialProfileEvaluator(quantity, _stretched_strip_solid(domain), "q")()
     exact = _exact_band_means(bands)
-    for name in ("strain", "stress"):
+    for name in ("strain", "stress", "eps_x", "eps_y"):
         got = np.array([values[f"strip_{name}_{k}"] for k in range(bands)])
         scale = max(abs(v) for v in exact[name])
         assert np.max(np.abs(got - exact[name])) < 1e-6 * scale, (name, got, exact[name])

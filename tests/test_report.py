@@ -151,7 +151,7 @@ def test_report_lists_the_radial_profiles_and_the_fluxes_of_the_run(short_run):
     text = write_report(short_run, times=TIMES).read_text()
     by_time = {float(r["time"]): r for r in _csv_rows(short_run)}
     profile_rows = _markdown_table(text, "Radial strain and stress")
-    assert len(profile_rows) == len(TIMES) * 4  # strain and stress of both leaflets
+    assert len(profile_rows) == len(TIMES) * 8  # strain, stress, eps_x, eps_y of both leaflets
     for row in profile_rows:
         csv_row = by_time[float(row["t (s)"])]
         leaflet, what = row["quantity"].split()[:2]
