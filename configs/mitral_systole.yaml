@@ -14,9 +14,11 @@
 # the contact zone, force and mean pressure do not (refinement 1 / 2: 2.70 / 2.68-4.90 mm, 46.2 / 46.2 N/m,
 # 19.5 / 19.4 kPa, gap beneath 54 / 54 um; nodal max 25.4 kPa on both). dt = 0.0025 s changes none of these
 # beyond the third digit (benchmarks/mitral_systole.py).
-# Radial strain (band means, output.quantities below): a uniform membrane strain (bands within 15%), in the
-# ratio of the moduli between the leaflets (posterior / anterior 2.46-2.56); it does NOT rise from the annulus
-# to the free edge as the seed reports (tests/test_mitral_systole.py, strict xfail). Behind the posterior
+# Radial strain (band means, output.quantities below): along the leaflet a uniform membrane strain (bands
+# within 15%), in the ratio of the moduli between the leaflets (posterior / anterior 2.46-2.56), not rising
+# from annulus to free edge (tests/test_mitral_systole.py, strict xfail); the seed's "radial" strain, its
+# eps_y (peak 12.6% = Table 3's eps_y max), does rise band by band from the annulus (-0.038, posterior, 0.3 s)
+# to the coaptation zone (0.060). Behind the posterior
 # leaflet a downward stream along the wall appears from t = 0.25 s (backward / forward flux through the cut
 # 0.03 at 0.25 s, 0.53 at 0.3 s at refinement 0, over-predicted: 0.078 / 0.083 at refinements 1 / 2). Measured on the builder's default leaflets: the apex
 # pressure inlet needs the backflow term (on by default for pressure boundaries; without it the flow blew up at
