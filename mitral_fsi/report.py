@@ -634,6 +634,19 @@ DEFINITION_NOTES = """\
 """
 
 
+def _table_per_name(run: "RunValues", times, title: str, text: str, header: list[str], names: list[str],
+                    values_of) -> list[str]:
+    """A Markdown section: one row per requested time and name, ``values_of(row, name)`` formatted."""
+    lines = ["", f"## {title}", "", text, "", "| " + " | ".join(["t (s)"] + header) + " |",
+             "|" + "---|" * (len(header) + 1)]
+    for t in times:
+        row = nearest_row(run.rows, t)
+        for name in names:
+            cells = [format_value(v) for v in values_of(row, name)]
+            lines.append("| " + " | ".join([f"{row['time']:.6g}", name] + cells) + " |")
+    return lines
+
+
 def _profile_tables(run: "RunValues", times) -> list[str]:
     """Tables of the contact zone and of the radial_profile and line_flux quantities at ``times`` (none of a
     kind the run does not have)."""
@@ -644,18 +657,14 @@ def _profile_tables(run: "RunValues", times) -> list[str]:
                 if c.startswith("contact") and c.endswith("_pressure_mean")]
     lines = []
     if contacts:
-        lines += ["", "## The contact zone", "",
-                  "Width: the deformed length of the slave face in contact; force: the contact force per unit "
-                  "depth; mean pressure: force / width. The maximum is a nodal value (the seed's Table 3 column), "
-                  "the mean is the one that converges under mesh refinement.", ""]
-        header = ["t (s)", "pair", "width (mm)", "force (N/m)", "mean pressure (Pa)", "max pressure (Pa)"]
-        lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-        for t in times:
-            row = nearest_row(run.rows, t)
-            for name in contacts:
-                cells = [format_value(row[f"{name}_width"] * 1e3), format_value(row[f"{name}_force"]),
-                         format_value(row[f"{name}_pressure_mean"]), format_value(row[f"{name}_pressure_max"])]
-                lines.append("| " + " | ".join([f"{row['time']:.6g}", name] + cells) + " |")
+        lines += _table_per_name(
+            run, times, "The contact zone",
+            "Width: the deformed length of the slave face in contact; force: the contact force per unit "
+            "depth; mean pressure: force / width. The maximum is a nodal value (the seed's Table 3 column), "
+            "the mean is the one that converges under mesh refinement.",
+            ["pair", "width (mm)", "force (N/m)", "mean pressure (Pa)", "max pressure (Pa)"], contacts,
+            lambda row, name: [row[f"{name}_width"] * 1e3, row[f"{name}_force"], row[f"{name}_pressure_mean"],
+                               row[f"{name}_pressure_max"]])
     if profiles:
         bands = sum(1 for c in columns if c.startswith(f"{profiles[0]}_radial_strain_"))
         lines += ["", "## Radial strain and stress along the leaflets (band means, base to free edge)", "",
@@ -676,18 +685,14 @@ def _profile_tables(run: "RunValues", times) -> list[str]:
                     cells = [format_value(row[f"{name}_radial_{what}_{k}"] * scale) for k in range(bands)]
                     lines.append("| " + " | ".join([f"{row['time']:.6g}", f"{name} {what}{unit}"] + cells) + " |")
     if fluxes:
-        lines += ["", "## Flow through cuts (`line_flux`)", "",
-                  "Forward and backward: the volume flux per unit depth along and against the cut's normal; "
-                  "both nonzero means the flow turns back across the cut (a recirculation). Positions: flux-"
-                  "weighted mean distance from the cut's start.", ""]
-        header = ["t (s)", "cut", "forward (m²/s)", "backward (m²/s)", "forward at (mm)", "backward at (mm)"]
-        lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-        for t in times:
-            row = nearest_row(run.rows, t)
-            for name in fluxes:
-                cells = [format_value(row[f"{name}_forward"]), format_value(row[f"{name}_backward"]),
-                         format_value(row[f"{name}_forward_at"] * 1e3), format_value(row[f"{name}_backward_at"] * 1e3)]
-                lines.append("| " + " | ".join([f"{row['time']:.6g}", name] + cells) + " |")
+        lines += _table_per_name(
+            run, times, "Flow through cuts (`line_flux`)",
+            "Forward and backward: the volume flux per unit depth along and against the cut's normal; "
+            "both nonzero means the flow turns back across the cut (a recirculation). Positions: flux-"
+            "weighted mean distance from the cut's start.",
+            ["cut", "forward (m²/s)", "backward (m²/s)", "forward at (mm)", "backward at (mm)"], fluxes,
+            lambda row, name: [row[f"{name}_forward"], row[f"{name}_backward"], row[f"{name}_forward_at"] * 1e3,
+                               row[f"{name}_backward_at"] * 1e3])
     return lines
 
 
