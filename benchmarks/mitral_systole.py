@@ -58,7 +58,8 @@ def main():
         print("\nat t = 0.3 s; radial strain bands 0 (annulus) / 8 (coaptation zone) / mean of 10, radial stress "
               "mean (kPa); pocket: backward / forward flux\n| refinement | dt s | anterior strain | posterior strain | "
               "anterior stress | posterior stress | pocket backward/forward | contact zone from-to mm | "
-              "widest gap beneath um | contact width mm | contact p max kPa |\n|" + "---|" * 11)
+              "widest gap beneath um | contact width mm | contact p mean / facet peak / nodal max kPa |\n|"
+              + "---|" * 11)
         print("\n".join(converging))
 
 
@@ -78,18 +79,18 @@ def _converging(q: dict) -> list[str]:
 
 def _contact_zone(simulation, q: dict) -> list[str]:
     """The posterior slave face at the last step: where the nodes in contact are (mm above the tip) and the
-    widest gap between them and the tip (the seed's 75 um), plus the table's width and peak pressure."""
+    widest gap between them and the tip (the seed's 75 um), plus the table's width and pressures."""
     if simulation.contact is None or not q:
         return ["", "", "", ""]
     profile = simulation.contact.pairs[0].face_profile()  # collective; columns s, x, y, p, g, far
     touching = profile[:, 3] > 0
+    pressures = " / ".join(f"{q[f'contact_pressure_{k}'] / 1e3:.1f}" for k in ("mean", "peak", "max"))
     if not touching.any():
-        return ["none", "", f"{q['contact_width'] * 1e3:.2f}", f"{q['contact_pressure_max'] / 1e3:.1f}"]
+        return ["none", "", f"{q['contact_width'] * 1e3:.2f}", pressures]
     first, last = profile[touching, 0].min(), profile[touching, 0].max()
     beneath = (profile[:, 0] < first) & (profile[:, 5] == 0)
     gap = profile[beneath, 4].max() if beneath.any() else float("nan")
-    return [f"{first * 1e3:.2f}-{last * 1e3:.2f}", f"{gap * 1e6:.0f}", f"{q['contact_width'] * 1e3:.2f}",
-            f"{q['contact_pressure_max'] / 1e3:.1f}"]
+    return [f"{first * 1e3:.2f}-{last * 1e3:.2f}", f"{gap * 1e6:.0f}", f"{q['contact_width'] * 1e3:.2f}", pressures]
 
 
 if __name__ == "__main__":

@@ -5,14 +5,15 @@
 # Lagrangian. Measured at refinement 0 (14107 dofs, 1651 triangles, 60 steps, 1 core): t = 0.3 s in 60 s, no
 # retry, 8.8 Newton iterations and 0.95 s per step. The leaflets touch from t = 0.1 s (seed: contact pressure
 # from 0.1 s); at 0.3 s the contact zone is 2.7-4.9 mm above the tips, 2.35 mm wide, force 46 N/m, mean pressure
-# 19.6 kPa (nodal max 32.4 kPa; seed max 17.4 kPa), and beneath it, towards the tips, the faces stay up to 56 um
+# 19.6 kPa (largest facet mean 25.2 kPa, nodal max 32.4 kPa; seed max 17.4 kPa), and beneath it, towards the tips, the faces stay up to 56 um
 # apart (seed: "the small gap (75 um) ... beneath the main contact zone"); penetration < 1e-10 m.
 # At t = 0.3 s: von Mises max 448 kPa, sigma_x max 542 kPa, sigma_y max 366 kPa, eps_x max 0.158, eps_y max
 # 0.119, speed max 2.10 m/s (seed, Tables 3-4: 521, 583, 359 kPa, 0.194, 0.126, 2.39 m/s); at 0.2 s von Mises
 # 324 kPa, eps_y 0.098 (seed 314 kPa, 0.099). The peaks sit at the clamped corners and grow with refinement
 # (von Mises 448 / 618 / 788 kPa at refinements 0 / 1 / 2: 14107 / 39450 / 133853 dofs, 60 / 195 / 974 s);
 # the contact zone, force and mean pressure do not (refinement 1 / 2: 2.70 / 2.68-4.90 mm, 46.2 / 46.2 N/m,
-# 19.5 / 19.4 kPa, gap beneath 54 / 54 um; nodal max 25.4 kPa on both). dt = 0.0025 s changes none of these
+# 19.5 / 19.4 kPa, gap beneath 54 / 54 um; facet peak 24.8 kPa at refinement 1, where the nodal max, 25.4 kPa
+# on both, no longer alternates between vertex and mid-edge nodes). dt = 0.0025 s changes none of these
 # beyond the third digit (benchmarks/mitral_systole.py).
 # Radial strain (band means, output.quantities below): along the leaflet a uniform membrane strain (bands
 # within 15%), in the ratio of the moduli between the leaflets (posterior / anterior 2.46-2.56), not rising

@@ -49,7 +49,7 @@ from mpi4py import MPI
 
 import numpy as np
 import ufl
-from dolfinx import fem
+from dolfinx import fem, la
 import dolfinx.fem.petsc as fpetsc
 from petsc4py import PETSc
 
@@ -139,6 +139,12 @@ class ContactPair:
         self._fS = fpetsc.create_vector(V)
         self._react = fpetsc.create_vector(V)
         self._force_forms = [fem.form(self.pressure * self.nn[i] * self.stretch * dS) for i in range(2)]
+        # per slave facet (a DG0 cell function: each facet's one solid cell): its force and deformed length, with
+        # the quadrature the force is integrated with; their ratio is the facet's mean pressure
+        facet_cell = ufl.TestFunction(fem.functionspace(msh, ("DG", 0)))
+        self._facet_forms = [fem.form(self.pressure * self.stretch * facet_cell * dS),
+                             fem.form(self.stretch * facet_cell * dS)]
+        self._n_cells_own = msh.topology.index_map(msh.topology.dim).size_local
         self._N = None
         self.state = None
 
@@ -453,14 +459,24 @@ class ContactPair:
         # and mid-edge nodes inside a wide zone (measured +-30% in the mitral run), which the maximum picks up
         # and the force per width does not (mesh-converged where the maximum is not).
         mean = float(np.hypot(*force)) / width if width > 0 else 0.0
+        # The peak: the largest mean pressure over one slave facet, the nodal maximum without that alternation
+        # (mitral run at 0.3 s: nodal max 32.4 kPa at refinement 0, 25.4 at 1 and 2; facet peak 25.2, 24.8).
+        # It averages over a facet: on a zone narrower than one facet (first touch) it is below the mean.
+        per_facet = []
+        for form in self._facet_forms:
+            vector = fem.assemble_vector(form)
+            vector.scatter_reverse(la.InsertMode.add)
+            per_facet.append(vector.array[:self._n_cells_own])
+        loaded = per_facet[1] > 0
+        peak = comm.allreduce(float(np.max(per_facet[0][loaded] / per_facet[1][loaded], initial=0.0)), op=MPI.MAX)
         return {f"{x}_pressure_max": pmax, f"{x}_pressure_min": pmin if np.isfinite(pmin) else 0.0,
-                f"{x}_pressure_mean": mean,
+                f"{x}_pressure_mean": mean, f"{x}_pressure_peak": peak,
                 f"{x}_width": width, f"{x}_force_x": force[0], f"{x}_force_y": force[1],
                 f"{x}_force": float(np.hypot(*force)), f"{x}_min_gap": gmin if np.isfinite(gmin) else self.g_far}
 
     def names(self):
-        return [f"{self.prefix}_{n}" for n in ("pressure_max", "pressure_min", "pressure_mean", "width", "force_x",
-                                               "force_y", "force", "min_gap")]
+        return [f"{self.prefix}_{n}" for n in ("pressure_max", "pressure_min", "pressure_mean", "pressure_peak",
+                                               "width", "force_x", "force_y", "force", "min_gap")]
 
 
 class Contact:

@@ -660,11 +660,15 @@ def _profile_tables(run: "RunValues", times) -> list[str]:
         lines += _table_per_name(
             run, times, "The contact zone",
             "Width: the deformed length of the slave face in contact; force: the contact force per unit "
-            "depth; mean pressure: force / width. The maximum is a nodal value (the seed's Table 3 column), "
-            "the mean is the one that converges under mesh refinement.",
-            ["pair", "width (mm)", "force (N/m)", "mean pressure (Pa)", "max pressure (Pa)"], contacts,
+            "depth; mean pressure: force / width; peak: the largest mean pressure over one slave facet; max: "
+            "the largest nodal pressure (the seed's Table 3 column). On P2 faces the nodal pressure alternates "
+            "between vertex and mid-edge nodes on coarse meshes: the mean and the peak converge under mesh "
+            "refinement where the nodal maximum does not (the peak averages over a facet, so on a zone "
+            "narrower than one facet it is below the mean).",
+            ["pair", "width (mm)", "force (N/m)", "mean pressure (Pa)", "peak pressure (Pa)", "max pressure (Pa)"],
+            contacts,
             lambda row, name: [row[f"{name}_width"] * 1e3, row[f"{name}_force"], row[f"{name}_pressure_mean"],
-                               row[f"{name}_pressure_max"]])
+                               row[f"{name}_pressure_peak"], row[f"{name}_pressure_max"]])
     if profiles:
         bands = sum(1 for c in columns if c.startswith(f"{profiles[0]}_radial_strain_"))
         lines += ["", "## Radial strain and stress along the leaflets (band means, base to free edge)", "",

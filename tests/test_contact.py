@@ -62,8 +62,10 @@ def hertz_errors(sim, R, Es):
     profile = float(np.max(np.abs(p[core] - p0_h * np.sqrt(1.0 - (x[core] / b_h) ** 2))) / p0_h)
     # Hertz's mean pressure over the zone, P / (2 b) = pi p0 / 4 (the mean of the half-ellipse)
     mean = (q["contact_pressure_mean"] - np.pi * p0_h / 4) / (np.pi * p0_h / 4)
+    # the largest mean pressure over one slave facet: p0 up to the facet's averaging of the peak
+    peak = (q["contact_pressure_peak"] - p0_h) / p0_h
     return dict(b=(b - b_h) / b_h, p0=(p0 - p0_h) / p0_h, profile=profile, nodes_in_core=int(core.sum()),
-                P=P, b_hertz=b_h, p0_hertz=p0_h, mean=mean)
+                P=P, b_hertz=b_h, p0_hertz=p0_h, mean=mean, peak=peak)
 
 
 @pytest.fixture(scope="module")
@@ -85,6 +87,7 @@ def test_cylinder_on_block_matches_hertz(plane):
     assert err["profile"] < 0.10 and err["nodes_in_core"] >= 10, err
     assert 0.05 < err["b_hertz"] / R1 < 0.15, err                     # small strain, b << R
     assert abs(err["mean"]) < 0.05, err                               # measured -0.3 %
+    assert abs(err["peak"]) < 0.05, err                               # measured -2.0 %
 
 
 def test_two_cylinders_match_hertz(two_cylinders):
@@ -93,6 +96,7 @@ def test_two_cylinders_match_hertz(two_cylinders):
     assert abs(err["b"]) < 0.05 and abs(err["p0"]) < 0.05, err      # measured +1.4 %, -2.7 %
     assert err["profile"] < 0.10 and err["nodes_in_core"] >= 10, err
     assert abs(err["mean"]) < 0.05, err                               # measured -1.3 %
+    assert abs(err["peak"]) < 0.05, err                               # measured -2.8 %
 
 
 def test_rigid_obstacle_is_a_clamped_master():
@@ -325,10 +329,12 @@ P2 = ["solid.displacement_degree=2"]
 @pytest.mark.serial
 def test_p2_cylinder_on_block_matches_hertz():
     """P2 displacement: slave points are all P2 nodes, the master the polyline through them, nodal (GLL)
-    quadrature. Measured: b +0.7 %, p0 +1.5 %, profile 3 %, force = load to 1e-14 (48 s: 8 Uzawa passes)."""
+    quadrature. Measured: b +0.7 %, p0 +1.5 %, profile 3 %, mean pressure -0.7 %, facet peak -1.8 %, force =
+    load to 1e-14 (48 s: 8 Uzawa passes)."""
     sim = run_scene(PLANE, P2)
     err = hertz_errors(sim, R1, e_star((E1, NU1), (E_BLOCK, NU_BLOCK)))
     assert abs(err["b"]) < 0.05 and abs(err["p0"]) < 0.05 and err["profile"] < 0.10, err
+    assert abs(err["mean"]) < 0.05 and abs(err["peak"]) < 0.05, err
     load, support = reactions(sim)
     q = sim.records[-1].quantities
     assert abs(q["contact_force_y"] - load) < 1e-6 * load and abs(support - load) < 1e-6 * load, (q, load, support)

@@ -168,6 +168,9 @@ def test_mean_contact_pressure_is_about_the_ventricular_pressure(systole):
     contact_profile.csv shows). The seed's 17.4 kPa is its maximum on 21 contact vertices."""
     q = systole.records[-1].quantities
     assert q["contact_pressure_mean"] == pytest.approx(q["contact_force"] / q["contact_width"], rel=1e-12)
+    # the facet peak is between the mean and the nodal maximum once the zone spans several facets (measured
+    # 19.6 < 25.2 < 32.4 kPa at 0.3 s)
+    assert q["contact_pressure_mean"] < q["contact_pressure_peak"] <= q["contact_pressure_max"], q
     assert q["contact_pressure_mean"] < q["contact_pressure_max"], q
     apex = 16000.0 + 100.0  # P = 16 kPa t / T + 100 Pa at t = T
     assert 0.5 * apex < q["contact_pressure_mean"] < 2.0 * apex, q["contact_pressure_mean"]

@@ -178,4 +178,5 @@ def test_report_lists_the_contact_zone_of_the_run(short_run):
         assert row["width (mm)"] == format_value(csv_row["contact_width"] * 1e3)
         assert row["max pressure (Pa)"] == format_value(csv_row["contact_pressure_max"])
         assert row["force (N/m)"] == format_value(csv_row["contact_force"])
+        assert row["peak pressure (Pa)"] == format_value(csv_row["contact_pressure_peak"])
         assert row["mean pressure (Pa)"] == format_value(csv_row["contact_pressure_mean"])
