@@ -12,8 +12,8 @@
 # 324 kPa, eps_y 0.098 (seed 314 kPa, 0.099). The peaks sit at the clamped corners and grow with refinement
 # (von Mises 448 / 618 / 788 kPa at refinements 0 / 1 / 2: 14107 / 39450 / 133853 dofs, 60 / 195 / 974 s);
 # the contact zone, force and mean pressure do not (refinement 1 / 2: 2.70 / 2.68-4.90 mm, 46.2 / 46.2 N/m,
-# 19.5 / 19.4 kPa, gap beneath 54 / 54 um; facet peak 24.8 kPa at refinement 1, where the nodal max, 25.4 kPa
-# on both, no longer alternates between vertex and mid-edge nodes). dt = 0.0025 s changes none of these
+# 19.5 / 19.4 kPa, gap beneath 54 / 54 um; facet peak 24.8 / 24.8 kPa, where the nodal max, 25.4 kPa on both,
+# no longer alternates between vertex and mid-edge nodes). dt = 0.0025 s changes none of these
 # beyond the third digit (benchmarks/mitral_systole.py).
 # Radial strain (band means, output.quantities below): along the leaflet a uniform membrane strain (bands
 # within 15%), in the ratio of the moduli between the leaflets (posterior / anterior 2.46-2.56), not rising

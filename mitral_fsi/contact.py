@@ -460,7 +460,7 @@ class ContactPair:
         # and the force per width does not (mesh-converged where the maximum is not).
         mean = float(np.hypot(*force)) / width if width > 0 else 0.0
         # The peak: the largest mean pressure over one slave facet, the nodal maximum without that alternation
-        # (mitral run at 0.3 s: nodal max 32.4 kPa at refinement 0, 25.4 at 1 and 2; facet peak 25.2, 24.8).
+        # (mitral run at 0.3 s: nodal max 32.4 kPa at refinement 0, 25.4 at 1 and 2; facet peak 25.2, 24.8, 24.8).
         # It averages over a facet: on a zone narrower than one facet (first touch) it is below the mean.
         per_facet = []
         for form in self._facet_forms:
