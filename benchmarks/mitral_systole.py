@@ -12,9 +12,11 @@ import time
 from pathlib import Path
 
 import dolfinx_solver  # noqa: F401
+import numpy as np
 from mpi4py import MPI
 
 from mitral_fsi.config import load_scene
+from mitral_fsi.report import contact_zone_extent
 from mitral_fsi.simulation import Simulation, SimulationError
 
 SCENE = Path(__file__).resolve().parents[1] / "configs" / "mitral_systole.yaml"
@@ -83,14 +85,11 @@ def _contact_zone(simulation, q: dict) -> list[str]:
     if simulation.contact is None or not q:
         return ["", "", "", ""]
     profile = simulation.contact.pairs[0].face_profile()  # collective; columns s, x, y, p, g, far
-    touching = profile[:, 3] > 0
+    gap = np.where(profile[:, 5] > 0, np.nan, profile[:, 4])
+    start, end, widest = contact_zone_extent(profile[:, 0], profile[:, 3], gap)
     pressures = " / ".join(f"{q[f'contact_pressure_{k}'] / 1e3:.1f}" for k in ("mean", "peak", "max"))
-    if not touching.any():
-        return ["none", "", f"{q['contact_width'] * 1e3:.2f}", pressures]
-    first, last = profile[touching, 0].min(), profile[touching, 0].max()
-    beneath = (profile[:, 0] < first) & (profile[:, 5] == 0)
-    gap = profile[beneath, 4].max() if beneath.any() else float("nan")
-    return [f"{first * 1e3:.2f}-{last * 1e3:.2f}", f"{gap * 1e6:.0f}", f"{q['contact_width'] * 1e3:.2f}", pressures]
+    zone = "none" if np.isnan(start) else f"{start * 1e3:.2f}-{end * 1e3:.2f}"
+    return [zone, f"{widest * 1e6:.0f}", f"{q['contact_width'] * 1e3:.2f}", pressures]
 
 
 if __name__ == "__main__":

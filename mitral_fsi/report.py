@@ -465,6 +465,20 @@ def read_contact_profile(results_dir: Path) -> dict[float, dict[str, np.ndarray]
     return {t: {k: np.array(v) for k, v in columns.items()} for t, columns in by_time.items()}
 
 
+def contact_zone_extent(position: np.ndarray, pressure: np.ndarray, gap: np.ndarray) -> tuple[float, float, float]:
+    """(start, end, widest gap before start) of the nodes in contact along one slave face, ordered by position
+    (contact_profile.csv; position 0 is the face's lowest point: the leaflet tip in the mitral scene). The gap
+    before the zone is the seed's "small gap ... beneath the main contact zone"; NaN gaps (nodes that face no
+    master segment) are skipped. All NaN if no node is in contact."""
+    touching = np.flatnonzero(pressure > 0)
+    if touching.size == 0:
+        return math.nan, math.nan, math.nan
+    before = gap[:touching[0]]
+    before = before[np.isfinite(before)]
+    return (float(position[touching[0]]), float(position[touching[-1]]),
+            float(before.max()) if before.size else math.nan)
+
+
 def _nearest_profile(profiles: dict, t: float) -> tuple[float, dict[str, np.ndarray]]:
     stored = min(profiles, key=lambda time: abs(time - t))
     return stored, profiles[stored]
@@ -523,6 +537,7 @@ class RunValues:
     """The run's min and max of every table column at a requested time (the stored step nearest to it)."""
 
     def __init__(self, results_dir: Path):
+        self.results_dir = Path(results_dir)
         self.rows = read_quantities(results_dir)
         scene_path = results_dir / "scene.json"
         self.scene = json.loads(scene_path.read_text()) if scene_path.exists() else {}
@@ -634,6 +649,25 @@ DEFINITION_NOTES = """\
 """
 
 
+def _contact_extent_table(profiles_by_time: dict, times) -> list[str]:
+    """Where the nodes in contact are along the slave face, and the widest gap before them (none if the file
+    holds several faces: their positions each restart from 0)."""
+    if any(np.any(np.diff(profile["position"]) <= 0) for profile in profiles_by_time.values()):
+        return []
+    lines = ["", "## Where the faces touch (`contact_profile.csv`)", "",
+             "Positions along the slave face from its lowest point (the leaflet tip in the mitral scene); the "
+             "widest gap between that point and the zone is the seed's \"small gap (75 μm) ... beneath the main "
+             "contact zone\".", "", "| t (s) | zone from (mm) | zone to (mm) | widest gap before the zone (μm) |",
+             "|---|---|---|---|"]
+    for t in times:
+        stored, profile = _nearest_profile(profiles_by_time, t)
+        start, end, gap = contact_zone_extent(profile["position"], profile["contact_pressure"], profile["gap"])
+        cells = ["none", "", ""] if math.isnan(start) else [
+            format_value(start * 1e3), format_value(end * 1e3), "" if math.isnan(gap) else format_value(gap * 1e6)]
+        lines.append("| " + " | ".join([f"{stored:.6g}"] + cells) + " |")
+    return lines
+
+
 def _table_per_name(run: "RunValues", times, title: str, text: str, header: list[str], names: list[str],
                     values_of) -> list[str]:
     """A Markdown section: one row per requested time and name, ``values_of(row, name)`` formatted."""
@@ -656,6 +690,9 @@ def _profile_tables(run: "RunValues", times) -> list[str]:
     contacts = [c.removesuffix("_pressure_mean") for c in columns
                 if c.startswith("contact") and c.endswith("_pressure_mean")]
     lines = []
+    profiles_by_time = read_contact_profile(run.results_dir)
+    if contacts and profiles_by_time:
+        lines += _contact_extent_table(profiles_by_time, times)
     if contacts:
         lines += _table_per_name(
             run, times, "The contact zone",

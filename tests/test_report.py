@@ -15,8 +15,8 @@ import pytest
 from PIL import Image
 
 from conftest import CONFIGS
-from mitral_fsi.report import (FIGURE_FOLDER, MISSING, TABLE_3_COLUMNS, TABLE_4_COLUMNS, format_value, write_figures,
-                               write_report)
+from mitral_fsi.report import (FIGURE_FOLDER, MISSING, TABLE_3_COLUMNS, TABLE_4_COLUMNS, contact_zone_extent,
+                               format_value, write_figures, write_report)
 
 pytestmark = pytest.mark.serial
 TIMES = (0.01, 0.02)
@@ -145,6 +145,25 @@ def test_a_contact_pressure_gets_its_figure_and_table_column(short_run, tmp_path
     text = write_report(results, times=TIMES, figures=paths).read_text()
     _check_tables_against_the_run(results, text, expect_contact=True)
     assert "Contact is not modelled yet" not in text
+    # the made-up parabola: pressed within 1 mm of the face's middle, the run's own gaps before it
+    profile = [r for r in profile_rows if abs(float(r["time"]) - TIMES[-1]) < 1e-12]
+    position = np.array([float(r["position"]) for r in profile])
+    pressed = position[np.abs(position - middle) < 1e-3]
+    gaps_before = [float(r["gap"]) for r, s in zip(profile, position) if r["gap"] and s < pressed.min()]
+    extent = _markdown_table(text, "Where the faces touch")[-1]
+    assert extent["zone from (mm)"] == format_value(pressed.min() * 1e3)
+    assert extent["zone to (mm)"] == format_value(pressed.max() * 1e3)
+    assert extent["widest gap before the zone (μm)"] == format_value(max(gaps_before) * 1e6)
+
+
+def test_contact_zone_extent_of_a_made_up_profile():
+    """Nodes 0..6 along a face: in contact at 3-5 (pressure > 0), gaps before the zone 2, NaN (facing no master),
+    7 and 1 um: the zone runs from position 3 to 5 and the widest gap before it is 7 um; no contact: all NaN."""
+    position = np.arange(7.0)
+    pressure = np.array([0, 0, 0, 5, 9, 4, 0], dtype=float)
+    gap = np.array([2e-6, np.nan, 7e-6, 0, 0, 0, 3e-5])
+    assert contact_zone_extent(position, pressure, gap) == (3.0, 5.0, 7e-6)
+    assert all(np.isnan(contact_zone_extent(position, np.zeros(7), gap)))
 
 
 def test_report_lists_the_radial_profiles_and_the_fluxes_of_the_run(short_run):
