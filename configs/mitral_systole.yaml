@@ -3,7 +3,8 @@
 # with the coaptation zones below. Leaflet-leaflet contact (the paper's contact boundaries) is inside the
 # monolithic FSI system: frictionless node-to-segment on the P2 displacement (mitral_fsi/contact.py), augmented
 # Lagrangian. Measured at refinement 0 (14107 dofs, 1651 triangles, 60 steps, 1 core): t = 0.3 s in 60 s, no
-# retry, 8.8 Newton iterations and 0.95 s per step. The leaflets touch from t = 0.1 s (seed: contact pressure
+# retry, 8.8 Newton iterations and 0.95 s per step; 46 s on 2 ranks, the same numbers to ~1e-11 (2.5e-8 on
+# the smallest nonzero contact pressure, at the zone's edge). The leaflets touch from t = 0.1 s (seed: contact pressure
 # from 0.1 s); at 0.3 s the contact zone is 2.7-4.9 mm above the tips, 2.35 mm wide, force 46 N/m, mean pressure
 # 19.6 kPa (largest facet mean 25.2 kPa, nodal max 32.4 kPa; seed max 17.4 kPa), and beneath it, towards the tips, the faces stay up to 56 um
 # apart (seed: "the small gap (75 um) ... beneath the main contact zone"); penetration < 1e-10 m.
