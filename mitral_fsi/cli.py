@@ -23,6 +23,9 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                        help="override a scene key, e.g. --set time.dt=0.01 --set mesh.refinement=1")
         p.add_argument("--output", default=None, help="results folder (default: output.directory or results/<name>)")
+        if name == "run":
+            p.add_argument("--verbose", action="store_true", help="every quantity on the step line (they are all "
+                           "in quantities.csv anyway)")
     text = "figures and a Markdown report (Tables 3-4 next to the seed's) of a finished mitral run"
     p = sub.add_parser("report", help=text, description=text)
     p.add_argument("results", help="results folder of a run (with quantities.csv and the .h5 files)")
@@ -70,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"mesh with cell and facet tags written to {path} (picture: {path.with_suffix('.png')})")
             return 0
         from .simulation import Simulation, SimulationError
-        simulation = Simulation(scene, comm, args.output)
+        simulation = Simulation(scene, comm, args.output, verbose=args.verbose)
         try:
             simulation.run()
         except SimulationError as err:

@@ -49,6 +49,20 @@ class LinearRamp:
 
 
 @dataclass(frozen=True)
+class PowerLaw:
+    """``a * (t / T)**p + b`` (smooth polynomial loads, e.g. the manufactured solution of fluid_mms_transient)."""
+
+    kind: Literal["power"] = "power"
+    a: float = 1.0
+    T: float = field(default=1.0, metadata=rng(gt=0, unit="s"))
+    p: float = field(default=1.0, metadata=rng(ge=0, doc="the exponent"))
+    b: float = 0.0
+
+    def __call__(self, t: float) -> float:
+        return self.a * (t / self.T) ** self.p + self.b
+
+
+@dataclass(frozen=True)
 class CosineRamp:
     """``value * (1 - cos(pi t / T)) / 2`` for t < T, ``value`` after (the Turek-Hron inflow ramp)."""
 
@@ -81,7 +95,7 @@ class Tabulated:
         return float(np.interp(t, self.times, self.values))
 
 
-TimeFunction = ConstantInTime | LinearRamp | CosineRamp | Tabulated
+TimeFunction = ConstantInTime | LinearRamp | PowerLaw | CosineRamp | Tabulated
 ScalarValue = float | str          # a number or an expression in x, y (see expressions.py)
 VectorValue = tuple[ScalarValue, ScalarValue]
 
@@ -176,6 +190,16 @@ class StreamlineDiffusion:
 
 
 @dataclass(frozen=True)
+class BodyForce(_VectorValueChecked):
+    """One term ``value(x, y) * time_function(t)`` of the fluid's body force per unit mass [m/s^2] (the
+    momentum equation gets rho f). On a moving (ALE) mesh the profile is evaluated at the reference
+    coordinates (x, y) = X of the fluid mesh, not at the current positions X + w."""
+
+    value: VectorValue
+    time_function: TimeFunction = ConstantInTime()
+
+
+@dataclass(frozen=True)
 class FluidConfig:
     """Incompressible Newtonian fluid, Taylor-Hood P2-P1."""
 
@@ -185,6 +209,8 @@ class FluidConfig:
     domain: str = "fluid"
     velocity_degree: int = field(default=2, metadata=rng(ge=2, le=3, doc="pressure is one degree lower"))
     stabilization: StreamlineDiffusion | None = None
+    body_force: tuple[BodyForce, ...] = field(default=(), metadata={"doc": (
+        "f = sum of value_i(x, y) * time_function_i(t) [m/s^2], per unit mass")})
 
 
 @dataclass(frozen=True)
@@ -308,15 +334,31 @@ class MeshConfig:
 @dataclass(frozen=True)
 class TimeConfig:
     """``steady``: one nonlinear solve at time ``end`` (loads raised in ``load_steps`` increments);
-    ``transient``: BDF steps of size ``dt`` from 0 to ``end``."""
+    ``transient``: BDF steps from 0 to ``end``.
+
+    Schemes: ``bdf1`` .. ``bdf5`` take steps of ``dt`` (the first steps at the orders their history allows);
+    ``adaptive`` is the variable-step, variable-order BDF with local error control (mitral_fsi/step_control.py):
+    ``dt`` is its first step, the order goes from 1 up to ``max_order``, each step's local error estimate is
+    kept below ``rtol`` x the field's magnitude + ``atol`` (weighted RMS over the fields with a time
+    derivative), the step stays within [``dt_min``, ``dt_max``]. ``max_retries``: step reductions in a row
+    after failed Newton solves before the run stops."""
 
     mode: Literal["steady", "transient"] = "steady"
     end: float = field(default=0.0, metadata=rng(ge=0, unit="s"))
     dt: float | None = field(default=None, metadata=rng(gt=0, unit="s"))
-    scheme: Literal["bdf1", "bdf2"] = "bdf2"
+    scheme: Literal["bdf1", "bdf2", "bdf3", "bdf4", "bdf5", "adaptive"] = "bdf2"
+    max_order: int = field(default=4, metadata=rng(ge=1, le=5, doc="highest BDF order of the adaptive scheme"))
+    rtol: float = field(default=1e-3, metadata=rng(gt=0, lt=1, doc="relative local error tolerance (adaptive)"))
+    atol: float = field(default=1e-12, metadata=rng(ge=0, doc="absolute local error tolerance, SI units of each field"))
+    dt_min: float = field(default=1e-12, metadata=rng(gt=0, unit="s", doc="a step below it stops the run"))
+    dt_max: float | None = field(default=None, metadata=rng(gt=0, unit="s"))
     load_steps: int = field(default=1, metadata=rng(ge=1, le=1000))
     max_retries: int = field(default=4, metadata=rng(ge=0, le=20,
                                                      doc="halvings of dt (transient) / doublings of load_steps (steady)"))
+
+    @property
+    def max_bdf_order(self) -> int:
+        return self.max_order if self.scheme == "adaptive" else int(self.scheme[3:])
 
     def __post_init__(self):
         if self.mode == "transient":
@@ -326,6 +368,23 @@ class TimeConfig:
                 raise ConfigError("end", "a transient scene needs end > 0 [s]")
             if self.dt > self.end:
                 raise ConfigError("dt", f"{self.dt} is larger than end = {self.end}")
+            if self.scheme == "adaptive":
+                if self.dt < self.dt_min:
+                    raise ConfigError("dt", f"the first step {self.dt:g} s is below dt_min = {self.dt_min:g} s")
+                if self.dt_max is not None and self.dt_max < self.dt_min:
+                    raise ConfigError("dt_max", f"{self.dt_max:g} s is below dt_min = {self.dt_min:g} s")
+
+
+@dataclass(frozen=True)
+class NewtonConfig:
+    """Keeping the Jacobian's LU factorization between Newton iterations and steps (mitral_fsi/solver.py,
+    ``JacobianReuse``): ``transient`` (default) in transient scenes only, ``always``, or ``never`` (a fresh
+    factorization every iteration). A kept factorization is rebuilt when an iteration reduces the residual by
+    less than ``max_contraction`` or the BDF leading coefficient moved by more than ``coefficient_ratio``."""
+
+    reuse_jacobian: Literal["transient", "always", "never"] = "transient"
+    max_contraction: float = field(default=0.25, metadata=rng(gt=0, lt=1))
+    coefficient_ratio: float = field(default=0.25, metadata=rng(ge=0))
 
 
 @dataclass(frozen=True)
@@ -409,6 +468,9 @@ class OutputConfig:
     directory: str = ""
     fields: tuple[Literal[tuple(OUTPUT_FIELDS)], ...] = ()  # type: ignore[valid-type]
     every: int = field(default=1, metadata=rng(ge=1, doc="write fields every n-th step"))
+    # times the steps land on exactly; fields are written there (and at the end) instead of every n-th step
+    times: tuple[float, ...] = field(default=(), metadata=rng(gt=0, unit="s"))
+    interval: float | None = field(default=None, metadata=rng(gt=0, unit="s", doc="output every interval"))
     quantities: tuple[Quantity, ...] = ()
     # after `mitral-fsi run`: figures and a Markdown report of Tables 3-4 (mitral scenes; mitral_fsi/report.py)
     report: bool = False
@@ -417,6 +479,23 @@ class OutputConfig:
         names = [q.name for q in self.quantities]
         if len(set(names)) != len(names):
             raise ConfigError("quantities", f"names must be unique; got {names}")
+        if any(b <= a for a, b in zip(self.times, self.times[1:])):
+            raise ConfigError("times", f"must increase strictly; got {list(self.times)}")
+        if self.times and self.interval is not None:
+            raise ConfigError("interval", "give output.times or output.interval, not both")
+
+    def landing_times(self, end: float) -> list[float]:
+        """The times the steps end on exactly: output.times or every output.interval, and ``end``."""
+        times = list(self.times)
+        if self.interval is not None:
+            count = math.floor(end / self.interval * (1 + 1e-12))
+            times = [self.interval * (i + 1) for i in range(count) if self.interval * (i + 1) < end * (1 - 1e-12)]
+        return sorted(set([t for t in times if t < end * (1 - 1e-12)] + [end]))
+
+    @property
+    def at_times(self) -> bool:
+        """Fields are written at the landing times (not every n-th step)."""
+        return bool(self.times) or self.interval is not None
 
 
 @dataclass(frozen=True)
@@ -430,6 +509,7 @@ class Scene:
     coupling: CouplingConfig | None = None
     contact: ContactConfig | None = None
     time: TimeConfig = TimeConfig()
+    newton: NewtonConfig = NewtonConfig()
     # int before float: PETSc refuses "50.0" for an integer option such as snes_max_it
     petsc: dict[str, int | float | bool | str | None] = field(default_factory=dict)
     output: OutputConfig = OutputConfig()
@@ -559,6 +639,9 @@ def check_scene(scene: Scene) -> None:
             _check_names(bc.boundaries, facets, f"ale.boundary_conditions[{i}].boundaries", "facet tag")
     if scene.contact is not None:
         _check_contact(scene, builder)
+    if scene.output.times and scene.time.mode == "transient" and scene.output.times[-1] > scene.time.end * (1 + 1e-12):
+        raise ConfigError(f"output.times[{len(scene.output.times) - 1}]",
+                          f"{scene.output.times[-1]:g} s is after time.end = {scene.time.end:g} s")
     for i, name in enumerate(scene.output.fields):
         if OUTPUT_FIELDS[name] not in scene.physics:
             raise ConfigError(f"output.fields[{i}]", f"{name!r} needs the {OUTPUT_FIELDS[name]} physics, "

@@ -659,20 +659,11 @@ class Contact:
         return SolveReport(report.converged, report.reason, iterations, history, wall, report.at_roundoff)
 
     # -- the time loop's physics interface -----------------------------------------------------------------------
-    def state(self):
-        return [p.lam.x.array.copy() for p in self.pairs]
-
-    def restore(self, arrays):
-        for p, a in zip(self.pairs, arrays):
-            p.lam.x.array[:] = a
+    def named_state(self):
+        """The augmented-Lagrangian multipliers (the unknowns of the Newton solve are the solid's)."""
+        return {f"contact_multiplier_{i}": p.lam for i, p in enumerate(self.pairs)}
 
     def update_loads(self, t, load_factor):
-        pass
-
-    def accept_step(self):
-        pass
-
-    def start_from_current_state(self):
         pass
 
     def dofs(self):

@@ -152,18 +152,8 @@ class FSICoupling:
     def update_loads(self, t, load_factor):
         pass
 
-    def state(self):
-        return [f.x.array.copy() for f in self.unknowns]
-
-    def restore(self, arrays):
-        for f, a in zip(self.unknowns, arrays):
-            f.x.array[:] = a
-
-    def accept_step(self):
-        pass
-
-    def start_from_current_state(self):
-        pass
+    def named_state(self):
+        return {f.name: f for f in self.unknowns}
 
     def dofs(self) -> dict[str, int]:
         return {f.name: f.function_space.dofmap.index_map.size_global * 2 for f in self.unknowns}

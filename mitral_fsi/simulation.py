@@ -27,7 +27,9 @@ from .physics.fluid import FluidPhysics
 from .physics.mesh_motion import MeshMotionPhysics
 from .physics.solid import SolidPhysics
 from .quantities import build_evaluators
-from .solver import NonlinearSolver, SolveReport
+from .physics import restore, snapshot
+from .solver import JacobianReuse, NonlinearSolver, SolveReport
+from .step_control import Step, StepFailure, controller, land
 from .time_integration import BDF
 
 
@@ -47,10 +49,17 @@ class StepRecord:
     residual: float
     wall_time: float
     quantities: dict[str, float]
+    order: int = 0                 # BDF order of the step (0: steady)
+    error_estimate: float = float("nan")  # local error norm / tolerance (adaptive); nan for fixed steps
+    rejected_steps: int = 0        # steps rejected by the error test so far
+    failed_solves: int = 0         # Newton solves that failed (and were retried with a smaller step) so far
+    factorizations: int = 0        # Jacobians assembled and factorized so far
+
+    COLUMNS = ("step", "time", "dt", "order", "newton_iterations", "residual", "error_estimate", "rejected_steps",
+               "failed_solves", "factorizations", "wall_time")
 
     def row(self) -> dict:
-        return {"step": self.step, "time": self.time, "dt": self.dt, "newton_iterations": self.newton_iterations,
-                "residual": self.residual, "wall_time": self.wall_time, **self.quantities}
+        return {**{c: getattr(self, c) for c in self.COLUMNS}, **self.quantities}
 
 
 class Log:
@@ -73,8 +82,9 @@ class Log:
 
 class Simulation:
     def __init__(self, scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD, output_dir: str | Path | None = None,
-                 quiet: bool = False):
+                 quiet: bool = False, verbose: bool = False):
         self.scene = scene
+        self.verbose = verbose
         self.comm = comm
         self.log = Log(comm, quiet)
         self.output_dir = Path(output_dir or scene.output.directory or f"results/{scene.name}")
@@ -97,7 +107,8 @@ class Simulation:
             self.integration = Integration.on(fluid_domain or solid_domain, (), degree)
         self.integrator = None
         if scene.time.mode == "transient":
-            self.integrator = BDF(self.integration.mesh, {"bdf1": 1, "bdf2": 2}[scene.time.scheme], scene.time.dt)
+            self.integrator = BDF(self.integration.mesh, scene.time.max_bdf_order, scene.time.dt,
+                                  adaptive=scene.time.scheme == "adaptive")
 
         self.physics = []
         self.mesh_motion = None
@@ -139,9 +150,13 @@ class Simulation:
             jacobian = derivative_block(residuals, unknowns)
             for k, block in self.coupling.jacobian_overrides(unknowns).items():
                 jacobian[k][k] = block
+        newton = scene.newton
+        reuse = JacobianReuse(newton.reuse_jacobian == "always"
+                              or (newton.reuse_jacobian == "transient" and scene.time.mode == "transient"),
+                              newton.max_contraction, newton.coefficient_ratio)
         self.solver = NonlinearSolver(residuals, unknowns, bcs, scene.petsc, jacobian=jacobian,
                                       contributors=[self.contact] if self.contact else (),
-                                      entity_maps=self.integration.entity_maps or None)
+                                      entity_maps=self.integration.entity_maps or None, reuse=reuse)
         if self.contact:
             self.contact.attach(self.solver.problem.b, unknowns.index(self.by_name["solid"].displacement))
         self.evaluators = build_evaluators(scene, self.by_name, self.integration, self.coupling)
@@ -169,12 +184,18 @@ class Simulation:
     def total_dofs(self) -> int:
         return sum(n for p in self.physics for n in p.dofs().values())
 
-    def _state(self):
-        return [p.state() for p in self.physics]
+    def named_state(self) -> dict:
+        """Everything a run needs to continue: each physics' named functions and the integrator's histories."""
+        state = {"physics": {p.name: snapshot(p.named_state()) for p in self.physics}}
+        if self.integrator:
+            state["integrator"] = self.integrator.state()
+        return state
 
-    def _restore(self, state) -> None:
-        for p, s in zip(self.physics, state):
-            p.restore(s)
+    def restore_state(self, state: dict) -> None:
+        for p in self.physics:
+            restore(p.named_state(), state["physics"][p.name])
+        if self.integrator:
+            self.integrator.restore(state["integrator"])
 
     def _update_loads(self, t: float, load_factor: float) -> None:
         for p in self.physics:
@@ -224,7 +245,7 @@ class Simulation:
                 writers.append(FieldWriter(self.output_dir, p.name, functions))
         if self.contact and "contact_pressure" in out.fields:
             writers.append(ContactProfileWriter(self.output_dir / "contact_profile.csv", self.contact))
-        columns = ["step", "time", "dt", "newton_iterations", "residual", "wall_time"]
+        columns = list(StepRecord.COLUMNS)
         columns += [n for e in self.evaluators for n in e.names]
         if self.mesh_motion:
             columns.append("min_mesh_jacobian")
@@ -243,17 +264,23 @@ class Simulation:
             table.close()
         return self.records
 
-    def _record(self, step, t, dt, report: SolveReport, iterations, wall, writers, table) -> None:
-        self._check_finite(t)
-        record = StepRecord(step, t, dt, iterations, report.final_residual, wall, self._quantities(t))
+    def _record(self, record: StepRecord, writers, table, write_fields: bool) -> None:
+        self._check_finite(record.time)
+        record.quantities = self._quantities(record.time)
         self.records.append(record)
         table.append(record.row())
-        if step % self.scene.output.every == 0 or t >= self.scene.time.end:
+        if write_fields:
             for w in writers:
-                w.write(t)
-        qoi = "  ".join(f"{k}={v:.6e}" for k, v in record.quantities.items())
-        self.log(f"step {step:4d}  t={t:.6g}  dt={dt:.3g}  newton={iterations:2d}  |F|={report.final_residual:.2e}"
-                 f"  wall={wall:.2f}s  {qoi}")
+                w.write(record.time)
+        line = (f"step {record.step:4d}  t={record.time:.6g}  dt={record.dt:.3g}"
+                + (f"  k={record.order}" if record.order else "")
+                + f"  newton={record.newton_iterations:2d}  |F|={record.residual:.2e}"
+                + (f"  err={record.error_estimate:.2f}" if record.error_estimate == record.error_estimate else "")
+                + (f"  rejected={record.rejected_steps}" if record.rejected_steps else "")
+                + f"  LU={record.factorizations}  wall={record.wall_time:.2f}s")
+        if self.verbose:
+            line += "  " + "  ".join(f"{k}={v:.6e}" for k, v in record.quantities.items())
+        self.log(line)
 
     def _solve(self) -> SolveReport:
         """One Newton solve; with augmented-Lagrangian contact, Uzawa updates around it."""
@@ -268,7 +295,7 @@ class Simulation:
         step = 1.0 / increments
         while factor < 1.0 - 1e-12:
             target = min(1.0, factor + step)
-            saved = self._state()
+            saved = self.named_state()
             self._update_loads(t, target)
             report = self._solve()
             iterations += report.iterations
@@ -276,7 +303,7 @@ class Simulation:
             if report.converged:
                 factor = target
                 continue
-            self._restore(saved)
+            self.restore_state(saved)
             retries += 1
             if retries > self.scene.time.max_retries:
                 raise SimulationError(
@@ -285,35 +312,67 @@ class Simulation:
                     f"residual norms {['%.2e' % r for r in report.residual_norms]}")
             step /= 2.0
             self.log(f"  load factor {target:.4g}: {report.reason_name}; retrying with increment {step:.4g}")
-        self._record(1, t, 0.0, report, iterations, wall, writers, table)
+        self._record(StepRecord(1, t, 0.0, iterations, report.final_residual, wall, {},
+                                failed_solves=retries, factorizations=self.solver.factorizations),
+                     writers, table, True)
 
     def _run_transient(self, writers, table) -> None:
-        times = self.scene.time
-        t, step_number = 0.0, 0
-        for p in self.physics:
-            p.start_from_current_state()
-        while t < times.end - 1e-12 * times.end:
-            dt = min(times.dt, times.end - t)
-            saved = self._state()
-            for attempt in range(times.max_retries + 1):
-                self.integrator.begin_step(dt)
-                self._update_loads(t + dt, 1.0)
-                report = self._solve()
-                if report.converged:
-                    break
-                self._restore(saved)
+        """BDF steps from 0 to end under the scene's step controller (fixed steps, or adaptive with error
+        control); steps end exactly on the output times. A step that fails Newton or the error test is undone
+        (every named state restored) and never written."""
+        times, out = self.scene.time, self.scene.output
+        control = controller(times)
+        targets = out.landing_times(times.end)
+        integrator = self.integrator
+        t, number, newton_total, wall_total = 0.0, 0, 0, 0.0
+        integrator.start(0.0)
+        step = control.first()
+        while t < times.end * (1 - 1e-12):
+            dt, landing = land(t, step.dt, targets) if control.adaptive else land(t, step.dt, targets, 1 + 1e-9, False)
+            step = Step(dt, None if step.order is None else min(step.order, integrator.available_order))
+            saved = self.named_state()
+            integrator.begin_step(step.dt, step.order)
+            self.solver.new_step(integrator.leading_coefficient)
+            self._update_loads(t + step.dt, 1.0)
+            if control.adaptive:
+                integrator.predict()
+            report = self._solve()
+            newton_total += report.iterations
+            wall_total += report.wall_time
+            if not report.converged:
+                self.restore_state(saved)
+                why = (f"SNES reason {report.reason_name} ({report.reason}), residual norms "
+                       f"{['%.2e' % r for r in report.residual_norms]}")
+                try:
+                    step = control.after_failure(step, t, why)
+                except StepFailure as err:
+                    raise SimulationError(str(err)) from None
                 self.log(f"  t={t + dt:.6g}: {report.reason_name} after {report.iterations} Newton iterations; "
-                         f"retrying with dt={dt / 2:.3g}")
-                dt /= 2.0
+                         f"retrying with dt={step.dt:.3g}")
+                continue
+            order = integrator.order
+            error = float("nan")
+            if control.adaptive:
+                errors = {q: integrator.error_norm(q, times.rtol, times.atol, self.comm)
+                          for q in integrator.estimable_orders()}
+                error = errors.get(order, float("nan"))
+                try:
+                    keep, step = control.after_solve(Step(dt, order), errors, t)
+                except StepFailure as err:
+                    raise SimulationError(str(err)) from None
+                if not keep:
+                    self.restore_state(saved)
+                    self.log(f"  t={t + dt:.6g}: rejected (error {error:.2f} x tolerance at order {order}); "
+                             f"retrying with dt={step.dt:.3g}, order {step.order}")
+                    continue
             else:
-                raise SimulationError(
-                    f"step to t = {t + 2 * dt:.6g} s did not converge after {times.max_retries} halvings of dt: "
-                    f"SNES reason {report.reason_name} ({report.reason}), residual norms "
-                    f"{['%.2e' % r for r in report.residual_norms]}")
-            for p in self.physics:
-                p.accept_step()
-            self.integrator.accept()
-            t += dt
-            step_number += 1
-            self._record(step_number, t, dt, report, report.iterations, report.wall_time, writers, table)
+                step = control.after_solve(step)[1]
+            integrator.accept()
+            t = landing if landing is not None else t + dt
+            number += 1
+            record = StepRecord(number, t, dt, report.iterations, report.final_residual, report.wall_time, {},
+                                order=order, error_estimate=error, rejected_steps=control.rejected,
+                                failed_solves=control.failures, factorizations=self.solver.factorizations)
+            at_output = landing is not None if out.at_times else (number % out.every == 0 or t >= times.end * (1 - 1e-12))
+            self._record(record, writers, table, at_output)
             self.log.progress(t / times.end)

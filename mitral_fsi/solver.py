@@ -67,14 +67,32 @@ class SolveReport:
         return self.residual_norms[-1] if self.residual_norms else float("nan")
 
 
+@dataclass
+class JacobianReuse:
+    """When Newton keeps the last Jacobian and its LU factorization instead of assembling and factorizing anew.
+
+    A kept factorization makes Newton a chord iteration: it still converges to the same residual tolerance, only
+    linearly. It is kept while that is cheap: every iteration must reduce the residual by ``max_contraction`` or
+    better (otherwise the next iteration rebuilds), the BDF leading coefficient (the mass-matrix weight, 1/dt
+    times a constant of the order) must be within ``coefficient_ratio`` of its value at the factorization, and a
+    solve that fails with a kept factorization is repeated once from the same start with a fresh one (a
+    Jacobian without the contact stiffness of a new contact is a reason to rebuild, not to cut the step)."""
+
+    enabled: bool = False
+    max_contraction: float = 0.25
+    coefficient_ratio: float = 0.25
+
+
 class NonlinearSolver:
     """Newton on the blocked residual ``residuals`` in the ``unknowns``, Dirichlet ``bcs``.
 
     ``jacobian`` may override blocks of the automatic derivative (e.g. explicit zero diagonal blocks of
-    Lagrange multipliers, which need a sparsity pattern for their Dirichlet rows)."""
+    Lagrange multipliers, which need a sparsity pattern for their Dirichlet rows). ``reuse`` is the policy for
+    keeping factorizations (``JacobianReuse``); ``factorizations`` counts the Jacobians assembled (each is
+    factorized once), ``reuses`` the Newton iterations that kept one."""
 
     def __init__(self, residuals, unknowns, bcs, petsc_options: dict, prefix: str = "mitral_fsi_",
-                 jacobian=None, entity_maps=None, contributors=()):
+                 jacobian=None, entity_maps=None, contributors=(), reuse: JacobianReuse | None = None):
         self.options = merged_petsc_options(petsc_options)
         self.unknowns = list(unknowns)
         self.problem = dolfinx.fem.petsc.NonlinearProblem(
@@ -86,19 +104,46 @@ class NonlinearSolver:
         self.snes.setMonitor(lambda snes, it, norm: self._history.append(float(norm)))
         self.snes.setConvergenceTest(self._convergence_test)
         self.contributors = list(contributors)
-        if self.contributors:
-            self._wrap_assembly()
+        self.reuse = reuse or JacobianReuse()
+        self.factorizations = 0
+        self.reuses = 0
+        self._have_jacobian = False
+        self._rebuild = True
+        self._coefficient_at_factorization: float | None = None
+        self._used_kept = False
+        self._coefficient: float | None = None
+        self._wrap_assembly()
+
+    def new_step(self, leading_coefficient: float | None = None) -> None:
+        """A new (or retried) step: rebuild if the BDF leading coefficient moved too far since the factorization."""
+        self._coefficient = leading_coefficient
+        if leading_coefficient is None or self._coefficient_at_factorization is None:
+            return
+        ratio = abs(leading_coefficient / self._coefficient_at_factorization - 1.0)
+        if ratio > self.reuse.coefficient_ratio:
+            self._rebuild = True
+
+    def _keep_factorization(self) -> bool:
+        if not (self.reuse.enabled and self._have_jacobian) or self._rebuild:
+            return False
+        h = self._history
+        if len(h) >= 2 and h[-1] > self.reuse.max_contraction * h[-2]:
+            return False  # the last chord iteration contracted too slowly
+        return True
 
     def _wrap_assembly(self):
-        """Extra, non-local terms (contact) around DOLFINx's own assembly callbacks.
+        """DOLFINx's assembly callbacks, wrapped: the Jacobian is only assembled when the reuse policy says so,
+        and extra, non-local terms (contact) are added around DOLFINx's own assembly.
 
         A contributor has ``prepare()`` (called with the unknowns holding the iterate, before DOLFINx assembles:
         e.g. a contact search that updates coefficients of the forms), ``add_to_residual(b)`` and
         ``add_to_jacobian(A)`` (called after DOLFINx's assembly and Dirichlet treatment: entries that couple
-        dofs sharing no cell). Without contributors this is never called and the callbacks are DOLFINx's."""
+        dofs sharing no cell). A Jacobian left untouched keeps its PETSc object state, so the LU preconditioner
+        is not factorized again."""
         b, (residual_fn, residual_args, residual_kargs) = self.snes.getFunction()
         A, P, (jacobian_fn, jacobian_args, jacobian_kargs) = self.snes.getJacobian()
-        A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+        if self.contributors:
+            A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
 
         def prepare(x):
             x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
@@ -107,16 +152,26 @@ class NonlinearSolver:
                 c.prepare()
 
         def residual(snes, x, F):
-            prepare(x)
+            if self.contributors:
+                prepare(x)
             residual_fn(snes, x, F, *(residual_args or ()), **(residual_kargs or {}))
             for c in self.contributors:
                 c.add_to_residual(F)
 
         def jacobian(snes, x, J, P_mat):
-            prepare(x)  # the point of the last residual evaluation in newtonls; cheap, and safe for any SNES
+            if self._keep_factorization():
+                self.reuses += 1
+                self._used_kept = True
+                return
+            if self.contributors:
+                prepare(x)  # the point of the last residual evaluation in newtonls; cheap, and safe for any SNES
             jacobian_fn(snes, x, J, P_mat, *(jacobian_args or ()), **(jacobian_kargs or {}))
             for c in self.contributors:
                 c.add_to_jacobian(J)
+            self.factorizations += 1
+            self._have_jacobian = True
+            self._rebuild = False
+            self._coefficient_at_factorization = self._coefficient
 
         self.snes.setFunction(residual, b)
         self.snes.setJacobian(jacobian, A, P)
@@ -158,15 +213,36 @@ class NonlinearSolver:
             return reasons.DIVERGED_DTOL
         return reasons.ITERATING
 
-    def solve(self) -> SolveReport:
+    def _solve_once(self) -> SolveReport:
         self._history = []
+        self._used_kept = False
         start = time.perf_counter()
         try:
             self.problem.solve()
         except PETSc.Error:  # e.g. a factorisation failure: report it as a divergence, not a crash
+            self._rebuild = True
             return SolveReport(False, PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE, self.snes.getIterationNumber(),
                                list(self._history), time.perf_counter() - start)
         reason = self.snes.getConvergedReason()
         finite = all(h == h and abs(h) != float("inf") for h in self._history)
         return SolveReport(reason > 0 and finite, reason, self.snes.getIterationNumber(), list(self._history),
                            time.perf_counter() - start, self._at_roundoff)
+
+    def solve(self) -> SolveReport:
+        """Newton from the unknowns' current values; a solve that failed with a kept factorization is repeated
+        once from the same start with a fresh Jacobian (its iterations and time count in the report)."""
+        start = [u.x.array.copy() for u in self.unknowns] if self.reuse.enabled else None
+        report = self._solve_once()
+        if report.converged or not (self.reuse.enabled and self._used_kept):
+            if not report.converged:
+                self._rebuild = True
+            return report
+        for u, a in zip(self.unknowns, start):
+            u.x.array[:] = a
+        self._rebuild = True
+        again = self._solve_once()
+        if not again.converged:
+            self._rebuild = True
+        return SolveReport(again.converged, again.reason, report.iterations + again.iterations,
+                           report.residual_norms + again.residual_norms, report.wall_time + again.wall_time,
+                           again.at_roundoff)

@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 import yaml
 
-from mitral_fsi.config import (ConstantInTime, CosineRamp, FluidForce, LinearRamp, NoSlip, PointValue, Scene,
-                               Tabulated, VelocityInlet, load_scene, scene_from_data)
+from mitral_fsi.config import (BodyForce, ConstantInTime, CosineRamp, FluidForce, LinearRamp, NoSlip, PointValue,
+                               PowerLaw, Scene, Tabulated, VelocityInlet, load_scene, scene_from_data)
 from mitral_fsi.expressions import parse_expression
 from mitral_fsi.meshes import turek_hron
 from mitral_fsi.schema import ConfigError
@@ -34,7 +34,7 @@ MITRAL_FSI = Path(sys.executable).parent / "mitral-fsi"
 FACET_NAMES = tuple(turek_hron.FACET_TAGS)
 CELL_NAMES = tuple(turek_hron.CELL_TAGS)
 MESH_PARAMETER_NAMES = tuple(f.name for f in dataclasses.fields(turek_hron.Parameters))
-TIME_FUNCTION_KINDS = "constant, linear_ramp, cosine_ramp, table"
+TIME_FUNCTION_KINDS = "constant, linear_ramp, power, cosine_ramp, table"
 EXPRESSION_NAMES = "abs, cos, exp, log, maximum, minimum, pi, sin, sqrt, tan, tanh, x, y"
 
 
@@ -124,6 +124,17 @@ def test_csm1_scene_loads_with_its_values():
     assert scene.output.quantities[0].point == turek_hron.Parameters().point_a
 
 
+def test_body_force_terms_load_with_their_time_functions():
+    scene = load_scene(CONFIGS / "fluid_mms_transient.yaml")
+    assert scene.mesh.builder == "rectangle"
+    rate_term, viscous_term = scene.fluid.body_force
+    assert rate_term == BodyForce(value=("y * (1 - y) * 1.0 * 6", 0.0), time_function=PowerLaw(T=1.0, p=5.0))
+    assert viscous_term == BodyForce(value=(0.2, 0.0), time_function=PowerLaw(T=1.0, p=6.0))
+    assert rate_term.time_function(0.5) == pytest.approx(0.5**5, rel=1e-14)
+    assert SCENE_DATA["cfd1"]["fluid"].get("body_force") is None
+    assert load_scene(CFD1_FILE).fluid.body_force == ()  # the default: no body force
+
+
 def test_scene_is_frozen():
     scene = scene_from_data(copy.deepcopy(SCENE_DATA["cfd1"]))
     with pytest.raises(dataclasses.FrozenInstanceError):
@@ -169,6 +180,10 @@ def test_inflow_expression_of_cfd1_is_the_parabola():
     pytest.param({"kind": "linear_ramp", "a": 2.0, "T": 4.0, "b": 1.0}, LinearRamp,
                  {0.0: 1.0, 1.0: 1.5, 2.0: 2.0, 4.0: 3.0, 8.0: 5.0}, id="linear_ramp"),
     pytest.param({"kind": "linear_ramp"}, LinearRamp, {0.0: 0.0, 0.25: 0.25, 2.0: 2.0}, id="linear_ramp-defaults"),
+    # a (t / T)**p + b with a = 2, T = 2, p = 3, b = -1 (not clamped after T)
+    pytest.param({"kind": "power", "a": 2.0, "T": 2.0, "p": 3, "b": -1.0}, PowerLaw,
+                 {0.0: -1.0, 1.0: -0.75, 2.0: 1.0, 4.0: 15.0}, id="power"),
+    pytest.param({"kind": "power", "p": 0}, PowerLaw, {0.0: 1.0, 0.5: 1.0, 3.0: 1.0}, id="power-p-0"),
     # value (1 - cos(pi t / T)) / 2 before T, value after, with value = 3, T = 2
     pytest.param({"kind": "cosine_ramp", "value": 3.0, "T": 2.0}, CosineRamp,
                  {0.0: 0.0, 0.5: 3.0 * (1.0 - math.sqrt(0.5)) / 2.0, 1.0: 1.5, 1.5: 3.0 * (1.0 + math.sqrt(0.5)) / 2.0,
@@ -204,7 +219,7 @@ UNKNOWN_KEYS = [
     case("cfd1", "fluid.densty", 1000.0, "fluid.densty", "unknown key", "did you mean 'density'?",
          "allowed keys: density, viscosity, boundary_conditions, domain, velocity_degree", id="fluid-key"),
     case("cfd1", "tme", {"mode": "steady"}, "tme", "unknown key", "did you mean 'time'?",
-         "allowed keys: name, mesh, description, fluid, solid, ale, coupling, contact, time, petsc, output",
+         "allowed keys: name, mesh, description, fluid, solid, ale, coupling, contact, time, newton, petsc, output",
          id="top-level-key"),
     case("csm1", "solid.materials.0.youngs_moduls", 1.0, "solid.materials[0].youngs_moduls",
          "did you mean 'youngs_modulus'?", id="material-key"),
@@ -281,13 +296,22 @@ OUT_OF_RANGE = [
          f"{INLET_TIME_FUNCTION_PATH}.T", "> 0 [s]", id="linear-ramp-T-0"),
     case("cfd1", INLET_TIME_FUNCTION, {"kind": "cosine_ramp", "T": -2.0},
          f"{INLET_TIME_FUNCTION_PATH}.T", "> 0 [s]", id="cosine-ramp-T-negative"),
+    case("cfd1", INLET_TIME_FUNCTION, {"kind": "power", "T": 0.0, "p": 2},
+         f"{INLET_TIME_FUNCTION_PATH}.T", "> 0 [s]", id="power-T-0"),
+    case("cfd1", INLET_TIME_FUNCTION, {"kind": "power", "p": -1},
+         f"{INLET_TIME_FUNCTION_PATH}.p", "-1.0 is out of range", ">= 0", id="power-p-negative"),
+    case("cfd1", "fluid.body_force", [{"value": [0.0, -9.81], "time_function": {"kind": "power", "p": "two"}}],
+         "fluid.body_force[0].time_function.p", "expected a number", id="body-force-power-p-not-a-number"),
 ]
 
 NOT_ALLOWED_CHOICES = [
     case("cfd1", "time.mode", "unsteady", "time.mode", "'unsteady' is not allowed", "allowed: 'steady', 'transient'",
          id="time-mode"),
-    case("cfd1", "time.scheme", "bdf3", "time.scheme", "allowed: 'bdf1', 'bdf2'", "did you mean 'bdf2'?",
+    case("cfd1", "time.scheme", "bdf6", "time.scheme", "allowed: 'bdf1', 'bdf2', 'bdf3', 'bdf4', 'bdf5', 'adaptive'",
          id="time-scheme"),
+    case("cfd1", "time.scheme", "adaptiv", "time.scheme", "did you mean 'adaptive'?", id="time-scheme-typo"),
+    case("cfd1", "newton.reuse_jacobian", "sometimes", "newton.reuse_jacobian",
+         "allowed: 'transient', 'always', 'never'", id="newton-reuse"),
     case("cfd1", "mesh.builder", "turek", "mesh.builder", "allowed: 'turek_hron'", "did you mean 'turek_hron'?",
          id="mesh-builder"),
     case("cfd1", "fluid.boundary_conditions.0.kind", "velocty", "fluid.boundary_conditions[0].kind",
@@ -373,6 +397,14 @@ EXPRESSIONS = [
     case("csm1", "solid.boundary_conditions.0", {"kind": "displacement", "boundaries": ["flag_clamp"],
                                                  "value": ["x +", 0.0]},
          "solid.boundary_conditions[0].value[0]", "is not a valid expression", id="displacement-value"),
+    case("cfd1", "fluid.body_force", [{"value": [0.0, -9.81]}, {"value": ["sin(x)", "g * y"]}],
+         "fluid.body_force[1].value[1]", "unknown name 'g'", "allowed: " + EXPRESSION_NAMES, id="body-force-value"),
+    case("cfd1", "fluid.body_force", [{"value": ["x * (", 0.0]}], "fluid.body_force[0].value[0]",
+         "is not a valid expression", id="body-force-syntax-error"),
+    case("cfd1", "fluid.body_force", [{"value": [1.0]}], "fluid.body_force[0].value",
+         "expected a list of 2 values, got 1", id="body-force-one-component"),
+    case("cfd1", "fluid.body_force", [{"value": [0.0, 1.0], "kind": "gravity"}], "fluid.body_force[0].kind",
+         "unknown key", "allowed keys: value, time_function", id="body-force-unknown-key"),
 ]
 
 TIME_SETTINGS = [

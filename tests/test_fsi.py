@@ -112,14 +112,16 @@ def test_transient_fsi_keeps_the_interface_constraints():
 
 def _moving_mesh_scene(scheme):
     """Uniform flow (1, 0) in the channel, the cylinder and flag boundary moving up and down (the mesh
-    follows by the harmonic extension): the flow must stay uniform and the pressure zero."""
+    follows by the harmonic extension): the flow must stay uniform and the pressure zero. The exactness is the
+    discretisation's, so Newton is run to a residual 1e-13 of the first (not the default 1e-10, which a chord
+    iteration with a kept factorization stops just below, leaving pressures of ~1e-8 Pa)."""
     uniform = "[1.0, 0.0]"
     return [COARSE_CHANNEL, "time.mode=transient", "time.dt=0.05", "time.end=0.4", f"time.scheme={scheme}",
             f"fluid.boundary_conditions=[{{kind: velocity, boundaries: [inlet, walls, cylinder, flag_interface], "
             f"value: {uniform}}}]",
             "ale={kind: harmonic, boundary_conditions: [{kind: displacement, boundaries: [cylinder, flag_interface], "
             "value: [0.0, 0.02], time_function: {kind: table, times: [0, 0.2, 0.4], values: [0, 1, -0.5]}}]}",
-            "output.quantities=[]", "output.fields=[]"]
+            "output.quantities=[]", "output.fields=[]", "petsc.snes_rtol=1e-13"]
 
 
 @pytest.mark.parametrize("scheme", ["bdf1", "bdf2"])

@@ -13,33 +13,21 @@ from mitral_fsi.time_integration import BDF
 COARSE_CHANNEL = "mesh.parameters={size_far: 0.08, size_cylinder: 0.01, size_flag: 0.008}"
 
 
-@pytest.mark.parametrize("order, degree", [(1, 1), (2, 2)])
-def test_bdf_is_exact_for_polynomials_of_its_order_with_variable_steps(order, degree):
-    """BDF-k differentiates polynomials of degree k exactly, also after a change of step size."""
+def test_bdf2_starts_with_a_bdf1_step_and_keeps_its_classical_coefficients():
+    """Fixed BDF2: the first step is BDF1, then (3 y_{n+1} - 4 y_n + y_{n-1}) / (2 dt); after a change of step
+    ratio w the variable-step BDF2 ((1+2w)/(1+w), -(1+w), w^2/(1+w)) / dt."""
     msh = dmesh.create_unit_square(MPI.COMM_SELF, 1, 1)
-    times = [0.0, 0.1, 0.25, 0.3, 0.42]  # steps 0.1, 0.15, 0.05, 0.12
-    y = lambda t: 1.0 + 2.0 * t + (3.0 * t**2 if degree == 2 else 0.0)  # noqa: E731
-    dy = lambda t: 2.0 + (6.0 * t if degree == 2 else 0.0)  # noqa: E731
-    bdf = BDF(msh, order, times[1] - times[0])
-    bdf.accept()  # the first step (a BDF1 step) is history now
-    for k in range(2, len(times)):
-        dt = times[k] - times[k - 1]
-        bdf.begin_step(dt)
-        assert bdf.order == order
-        history = [np.array([y(times[k - 1])]), np.array([y(times[k - 2])])]
-        rate = bdf.rate_of_arrays(np.array([y(times[k])]), history)
-        assert rate[0] == pytest.approx(dy(times[k]), rel=1e-12)
-        bdf.accept()
-
-
-def test_bdf2_starts_with_a_bdf1_step():
-    msh = dmesh.create_unit_square(MPI.COMM_SELF, 1, 1)
-    bdf = BDF(msh, 2, 0.1)
+    dt = 0.1
+    bdf = BDF(msh, 2, dt)
     assert bdf.order == 1
-    assert np.allclose(bdf.coefficients(0.1), [1.0, -1.0, 0.0])
+    assert np.allclose(bdf.coefficients(dt) * dt, [1.0, -1.0, 0.0])
     bdf.accept()
+    bdf.begin_step(dt)
     assert bdf.order == 2
-    assert np.allclose(bdf.coefficients(0.1), [1.5, -2.0, 0.5])
+    assert np.allclose(bdf.coefficients(dt) * dt, [1.5, -2.0, 0.5])
+    bdf.accept()
+    w, dt2 = 0.5, 0.05
+    assert np.allclose(bdf.coefficients(dt2) * dt2, [(1 + 2 * w) / (1 + w), -(1 + w), w * w / (1 + w)])
 
 
 def _tip_deflection(scheme, steps, end=0.2):

@@ -45,11 +45,19 @@ class FluidPhysics:
         self.normal = ufl.FacetNormal(integration.mesh)
 
         self.integrator = integrator
-        self.history = [fem.Function(self.V) for _ in range(2)] if integrator else []
+        self.history = integrator.track(u, "velocity") if integrator else []
         rate = integrator.rate(u, self.history) if integrator else None
         self.mesh_displacement = mesh_motion.displacement if mesh_motion else None
         convective = u - mesh_motion.velocity if (mesh_motion and mesh_motion.velocity is not None) else None
+        # body force per unit mass f = sum_i value_i(X) * time_function_i(t) (momentum_residual multiplies by
+        # J rho); the profiles are interpolated on the fluid mesh, so with a mesh motion they are functions of
+        # the reference coordinates X, not of the current positions X + w
+        self.body_force_loads = [ScaledProfile(self.V, term.value, term.time_function, name=f"fluid.body_force[{i}]")
+                                 for i, term in enumerate(config.body_force)]
+        body_force = sum((b.function for b in self.body_force_loads[1:]), self.body_force_loads[0].function) \
+            if self.body_force_loads else None
         self.momentum = momentum_residual(u, p, v, self.rho, self.mu, self.dx, velocity_rate=rate,
+                                          body_force=body_force,
                                           convective_velocity=convective, mesh_displacement=self.mesh_displacement)
         if config.stabilization is not None:
             # part of the momentum residual, so the consistent force and the multiplier include it too
@@ -58,6 +66,7 @@ class FluidPhysics:
                                                   self.dx, self.mesh_displacement)
         momentum = self.momentum
         self.loads: list[ScaledProfile] = []
+        self.loads.extend(self.body_force_loads)  # refreshed with the boundary data in update_loads
         self.bcs: list[fem.DirichletBC] = []
         self.dirichlet_facets = []
         scalar_space = fem.functionspace(msh, ("Lagrange", config.velocity_degree))
@@ -85,22 +94,8 @@ class FluidPhysics:
         for load in self.loads:
             load.update(t, load_factor)
 
-    def state(self) -> list[np.ndarray]:
-        return [f.x.array.copy() for f in self.unknowns + self.history]
-
-    def restore(self, arrays: list[np.ndarray]) -> None:
-        for f, a in zip(self.unknowns + self.history, arrays):
-            f.x.array[:] = a
-
-    def accept_step(self) -> None:
-        if self.history:
-            self.history[1].x.array[:] = self.history[0].x.array
-            self.history[0].x.array[:] = self.velocity.x.array
-
-    def start_from_current_state(self) -> None:
-        """Initial history = the current fields (the fluid starts at rest or from the given state)."""
-        for h in self.history:
-            h.x.array[:] = self.velocity.x.array
+    def named_state(self) -> dict[str, fem.Function]:
+        return {"velocity": self.velocity, "pressure": self.pressure}
 
     # -- outputs -----------------------------------------------------------------------------------------
     def stress(self):

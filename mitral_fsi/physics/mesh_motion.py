@@ -40,7 +40,7 @@ class MeshMotionPhysics:
         w, z = self.displacement, ufl.TestFunction(self.V)
 
         self.integrator = integrator
-        self.history = [fem.Function(self.V) for _ in range(2)] if integrator else []
+        self.history = integrator.track(w, "mesh_displacement") if integrator else []
         # the mesh velocity enters the fluid's convective term; a steady scene has none
         self.velocity = integrator.rate(w, self.history) if integrator else None
 
@@ -91,21 +91,8 @@ class MeshMotionPhysics:
         for load in self.loads:
             load.update(t, load_factor)
 
-    def state(self) -> list[np.ndarray]:
-        return [f.x.array.copy() for f in self.unknowns + self.history]
-
-    def restore(self, arrays) -> None:
-        for f, a in zip(self.unknowns + self.history, arrays):
-            f.x.array[:] = a
-
-    def accept_step(self) -> None:
-        if self.history:
-            self.history[1].x.array[:] = self.history[0].x.array
-            self.history[0].x.array[:] = self.displacement.x.array
-
-    def start_from_current_state(self) -> None:
-        for h in self.history:
-            h.x.array[:] = self.displacement.x.array
+    def named_state(self) -> dict[str, fem.Function]:
+        return {"mesh_displacement": self.displacement}
 
     def min_jacobian(self) -> tuple[float, np.ndarray]:
         """The smallest det(I + grad w) over the fluid cells and the (reference) midpoint of that cell."""

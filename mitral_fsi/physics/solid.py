@@ -39,16 +39,17 @@ class SolidPhysics:
         self.gravity = fem.Constant(integration.mesh, PETSc.ScalarType((0.0, 0.0)))
 
         self.integrator = integrator
-        self.displacement_history = [fem.Function(self.V) for _ in range(2)] if integrator else []
-        self.velocity_history = [fem.Function(self.V) for _ in range(2)] if integrator else []
         self.velocity = fem.Function(self.V, name="solid_velocity")  # of the last accepted step
         acceleration = None
         # the velocity of the solid as a UFL expression of d (zero in a static scene): the FSI coupling
-        # constrains the fluid velocity on the interface to it
+        # constrains the fluid velocity on the interface to it. The velocity is a BDF state of its own (the
+        # first-order system d' = v, v' = a with v eliminated): stored as rate(d) at each accepted step.
         self.velocity_expression = ufl.as_vector((0.0, 0.0))
         if integrator:
-            self.velocity_expression = integrator.rate(d, self.displacement_history)
-            acceleration = integrator.rate(self.velocity_expression, self.velocity_history)
+            displacement_history = integrator.track(d, "displacement")
+            velocity_history = integrator.track(self.velocity, "solid_velocity", differential=False, rate_of=d)
+            self.velocity_expression = integrator.rate(d, displacement_history)
+            acceleration = integrator.rate(self.velocity_expression, velocity_history)
 
         residual = 0
         self.materials = {}
@@ -82,30 +83,8 @@ class SolidPhysics:
         for load in self.loads:
             load.update(t, load_factor)
 
-    def _stored(self) -> list[fem.Function]:
-        return self.unknowns + self.displacement_history + self.velocity_history + [self.velocity]
-
-    def state(self) -> list[np.ndarray]:
-        return [f.x.array.copy() for f in self._stored()]
-
-    def restore(self, arrays: list[np.ndarray]) -> None:
-        for f, a in zip(self._stored(), arrays):
-            f.x.array[:] = a
-
-    def accept_step(self) -> None:
-        """Store the BDF velocity of the step just solved, then shift the histories (before the
-        integrator's own accept, which changes the coefficients)."""
-        if not self.integrator:
-            return
-        d_hist = [h.x.array for h in self.displacement_history]
-        self.velocity.x.array[:] = self.integrator.rate_of_arrays(self.displacement.x.array, d_hist)
-        for history, current in ((self.displacement_history, self.displacement), (self.velocity_history, self.velocity)):
-            history[1].x.array[:] = history[0].x.array
-            history[0].x.array[:] = current.x.array
-
-    def start_from_current_state(self) -> None:
-        for h in self.displacement_history:
-            h.x.array[:] = self.displacement.x.array
+    def named_state(self) -> dict[str, fem.Function]:
+        return {"displacement": self.displacement, "solid_velocity": self.velocity}
 
     # -- outputs -----------------------------------------------------------------------------------------
     def dofs(self) -> dict[str, int]:

@@ -1,0 +1,90 @@
+"""Time stepping of the mitral scene: fixed BDF2 against the adaptive BDF, with and without Jacobian/LU reuse.
+
+Every run is the default scene (refinement 0) with the steps landing on t = 0.1, 0.2, 0.3 s; the reference is
+fixed BDF2 at dt = 0.0025 s with a fresh factorization every Newton iteration (the solver as it was). Printed per
+run: steps (rejected), Newton iterations and factorizations per step, wall time of the whole command, and the
+largest deviation from the reference of the seed's Table 3/4 peaks at 0.1/0.2/0.3 s (von Mises, sigma_x,
+sigma_y, eps_x, eps_y, speed, the traction multiplier's extremes) and of the contact force (relative to its
+value at 0.3 s: at 0.1 s the leaflets have only just touched).
+
+    .venv/bin/python benchmarks/time_stepping.py [--np 2] [--only NAME ...]
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = ROOT / "configs" / "mitral_systole.yaml"
+LANDING = "output.times=[0.1, 0.2, 0.3]"
+RUNS = {
+    "reference": ["time.scheme=bdf2", "time.dt=0.0025", "newton.reuse_jacobian=never"],
+    "bdf2 0.0025 reuse": ["time.scheme=bdf2", "time.dt=0.0025"],
+    "bdf2 0.005 no reuse": ["time.scheme=bdf2", "time.dt=0.005", "newton.reuse_jacobian=never"],
+    "bdf2 0.005 reuse": ["time.scheme=bdf2", "time.dt=0.005"],
+    "bdf2 0.01 reuse": ["time.scheme=bdf2", "time.dt=0.01"],
+    "adaptive 1e-2 k<=2": ["time.scheme=adaptive", "time.rtol=1e-2", "time.max_order=2", "time.dt=0.002"],
+    "adaptive 3e-2 k<=4": ["time.scheme=adaptive", "time.rtol=3e-2", "time.max_order=4", "time.dt=0.002"],
+}
+PEAKS = ["von_mises_max", "sigma_x_max", "sigma_y_max", "eps_x_max", "eps_y_max", "speed_max",
+         "lambda_x_min", "lambda_x_max", "lambda_y_min", "lambda_y_max"]
+TIMES = (0.1, 0.2, 0.3)
+
+
+def run(name: str, overrides: list[str], ranks: int, folder: Path) -> tuple[float, list[dict]]:
+    out = folder / name.replace(" ", "_").replace("<=", "le")
+    command = [str(ROOT / ".venv/bin/mitral-fsi"), "run", str(SCENE), "--output", str(out),
+               "--set", "output.report=false", "--set", LANDING]
+    for o in overrides:
+        command += ["--set", o]
+    if ranks > 1:
+        command = [str(ROOT / ".venv/bin/mpiexec"), "-n", str(ranks)] + command
+    start = time.perf_counter()
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
+    wall = time.perf_counter() - start
+    return wall, list(csv.DictReader(open(out / "quantities.csv")))
+
+
+def at(rows: list[dict], t: float) -> dict:
+    row = min(rows, key=lambda r: abs(float(r["time"]) - t))
+    assert abs(float(row["time"]) - t) < 1e-9, f"no step ends on t = {t}"
+    return row
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--np", type=int, default=1)
+    parser.add_argument("--only", nargs="*", default=None)
+    parser.add_argument("--folder", default="results/benchmark_time_stepping")
+    args = parser.parse_args()
+    folder = Path(args.folder)
+    names = ["reference"] + [n for n in RUNS if n != "reference" and (not args.only or n in args.only)]
+    results = {n: run(n, RUNS[n], args.np, folder) for n in names}
+    ref = results["reference"][1]
+    force_scale = abs(float(at(ref, 0.3)["contact_force"]))
+    print(f"mitral_systole, refinement 0, {args.np} rank(s); deviation from {RUNS['reference']}")
+    print("| run | steps (rejected) | Newton/step | LU/step | wall s | worst Table 3/4 peak | which | contact force |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name in names:
+        wall, rows = results[name]
+        steps, newton = len(rows), sum(int(r["newton_iterations"]) for r in rows)
+        lu = int(rows[-1]["factorizations"])
+        worst, which = 0.0, ""
+        for t in TIMES:
+            for c in PEAKS:
+                a, b = float(at(ref, t)[c]), float(at(rows, t)[c])
+                if abs(b - a) / abs(a) > worst:
+                    worst, which = abs(b - a) / abs(a), f"{c} at {t:g} s"
+        force = max(abs(float(at(rows, t)["contact_force"]) - float(at(ref, t)["contact_force"])) / force_scale
+                    for t in TIMES)
+        print(f"| {name} | {steps} ({rows[-1]['rejected_steps']}) | {newton / steps:.1f} | {lu / steps:.2f} | "
+              f"{wall:.0f} | {100 * worst:.2f} % | {which} | {100 * force:.2f} % |")
+        sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
