@@ -154,3 +154,25 @@ def test_adaptive_run_is_the_same_on_one_and_two_ranks(shared_tmp):
     serial_error, serial = _adaptive_error(1e-4, shared_tmp / f"self_{MPI.COMM_WORLD.rank}")
     assert [r.dt for r in records] == pytest.approx([r.dt for r in serial], rel=1e-9)
     assert error == pytest.approx(serial_error, rel=1e-6)
+
+
+def test_rejected_steps_leave_no_trace_in_the_outputs(shared_tmp):
+    """A run with rejected steps (a first step far too large for rtol): the CSV has one row per accepted step,
+    times strictly increasing and ending exactly on the output time and the end, and the XDMF holds the fields
+    at the output times only."""
+    import csv
+    import re
+
+    out = shared_tmp / "rejections"
+    simulation = run_scene(SCENE, ["time.scheme=adaptive", "time.rtol=1e-4", "time.dt=0.2", "output.times=[0.5]",
+                                   "output.fields=[velocity]"], MPI.COMM_WORLD, out)
+    records = simulation.records
+    assert records[-1].rejected_steps >= 1
+    MPI.COMM_WORLD.Barrier()
+    rows = list(csv.DictReader(open(out / "quantities.csv")))
+    times = [float(r["time"]) for r in rows]
+    assert len(rows) == len(records)
+    assert all(b > a for a, b in zip(times, times[1:]))
+    assert 0.5 in times and times[-1] == 1.0
+    written = sorted({float(t) for t in re.findall(r'Time Value="([^"]+)"', (out / "fluid.xdmf").read_text())})
+    assert written == [0.5, 1.0]
