@@ -25,6 +25,11 @@
 # 0.03 at 0.25 s, 0.53 at 0.3 s at refinement 0, over-predicted: 0.078 / 0.083 at refinements 1 / 2). Measured on the builder's default leaflets: the apex
 # pressure inlet needs the backflow term (on by default for pressure boundaries; without it the flow blew up at
 # the apex at t = 0.234 s), and without streamline diffusion the run stopped at t = 0.06 s.
+# Time stepping (benchmarks/time_stepping.py, 1 core): with the Newton solver keeping its LU factorization
+# (newton.reuse_jacobian, default in transient scenes) this run takes 16 s of solve (0.87 factorizations a step
+# instead of 8.8), the same numbers to 1e-10; dt = 0.01 s keeps every Table 3/4 peak within 0.8 % of dt =
+# 0.0025 s in 10 s. The adaptive BDF (time.scheme: adaptive) reaches 0.3 s in 40-42 steps at rtol 1e-2..3e-2
+# but costs more here (22-24 s) and moves the multiplier extremes by 2-3 %: not the default yet.
 name: mitral_systole
 description: mitral valve in systole, apex pressure and aortic outflow ramps, monolithic ALE FSI
 mesh:
