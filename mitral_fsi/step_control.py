@@ -88,9 +88,9 @@ class FixedSteps:
 class AdaptiveSteps:
     adaptive = True
 
-    def __init__(self, config):
+    def __init__(self, config, max_order: int | None = None):
         self.config = config
-        self.max_order = config.max_order
+        self.max_order = max_order or config.max_order
         self.accepted = self.rejected = self.failures = 0
         self.steps_at_order = 0
         self._last_order = 0
@@ -171,5 +171,5 @@ class AdaptiveSteps:
         return (1.0 / (bias * E)) ** (1.0 / (order + 1))
 
 
-def controller(config):
-    return AdaptiveSteps(config) if config.scheme == "adaptive" else FixedSteps(config)
+def controller(config, max_order: int | None = None):
+    return AdaptiveSteps(config, max_order) if config.scheme == "adaptive" else FixedSteps(config)

@@ -62,3 +62,12 @@ def test_transient_fluid_relaxes_to_the_steady_solution():
     assert final["drag"] == pytest.approx(steady["drag"], rel=1e-4)
     assert final["lift"] == pytest.approx(steady["lift"], rel=1e-3)
     assert transient[0].quantities["drag"] > 1.5 * steady["drag"]  # the impulsive start: far from steady at first
+
+
+def test_adaptive_scheme_keeps_a_moving_solid_at_order_two():
+    """BDF3-5 are not A-stable: fixed BDF4 on the undamped CSM3 bar (dt 0.01 s) diverges within 0.6 s while BDF2
+    runs on; so the adaptive scheme caps the order at 2 in any scene with a solid, whatever time.max_order says."""
+    simulation = run_scene("turek_hron_csm3", ["time.scheme=adaptive", "time.max_order=4", "time.rtol=1e-4",
+                                               "time.dt=0.001", "time.end=0.1", COARSE_CHANNEL, "output.fields=[]"])
+    assert simulation.max_order == 2
+    assert max(r.order for r in simulation.records) == 2
