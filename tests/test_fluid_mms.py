@@ -176,3 +176,14 @@ def test_rejected_steps_leave_no_trace_in_the_outputs(shared_tmp):
     assert 0.5 in times and times[-1] == 1.0
     written = sorted({float(t) for t in re.findall(r'Time Value="([^"]+)"', (out / "fluid.xdmf").read_text())})
     assert written == [0.5, 1.0]
+
+
+def test_kept_factorizations_give_the_same_answer_with_fewer_of_them(shared_tmp):
+    """Jacobian/LU reuse (newton.reuse_jacobian) against a fresh factorization every Newton iteration: the same
+    velocity at t = 1 to 1e-9 relative (both stop at the same residual tolerance), far fewer factorizations."""
+    runs = {mode: run_scene(SCENE, ["time.scheme=bdf2", "time.dt=0.05", f"newton.reuse_jacobian={mode}"],
+                            MPI.COMM_WORLD, shared_tmp / mode).records for mode in ("never", "transient")}
+    fresh, kept = runs["never"], runs["transient"]
+    assert kept[-1].quantities["ux_mid"] == pytest.approx(fresh[-1].quantities["ux_mid"], rel=1e-9)
+    assert kept[-1].factorizations <= 0.5 * fresh[-1].factorizations, (kept[-1].factorizations,
+                                                                      fresh[-1].factorizations)

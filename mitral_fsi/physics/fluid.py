@@ -5,7 +5,6 @@ boundaries that carry natural conditions (pressure, do-nothing) are fixed by the
 reference normal is the current one."""
 from __future__ import annotations
 
-import numpy as np
 import basix.ufl
 import ufl
 from petsc4py import PETSc
