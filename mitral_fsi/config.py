@@ -302,6 +302,9 @@ class ContactConfig:
     al_tolerance: float = field(default=1e-3, metadata=rng(gt=0, lt=1, doc="stop when max|d lambda| <= "
                                                                          "al_tolerance * max lambda"))
     quadrature_degree: int = field(default=4, metadata=rng(ge=1, le=12))
+    # a converged step whose deepest penetration exceeds this stops the run (reason "penetration")
+    max_penetration: float = field(default=0.25, metadata=rng(gt=0, le=10, doc="relative to the slave facet "
+                                                                              "length h"))
 
     def __post_init__(self):
         if not self.pairs:
@@ -355,6 +358,8 @@ class TimeConfig:
     load_steps: int = field(default=1, metadata=rng(ge=1, le=1000))
     max_retries: int = field(default=4, metadata=rng(ge=0, le=20,
                                                      doc="halvings of dt (transient) / doublings of load_steps (steady)"))
+    # a guard for batch jobs: past this wall time (of this invocation) the run writes a checkpoint and stops
+    max_wall: float | None = field(default=None, metadata=rng(gt=0, unit="s", doc="wall-time limit of the run"))
 
     @property
     def max_bdf_order(self) -> int:
@@ -455,12 +460,29 @@ class LineFlux:
 
 
 Quantity = FluidForce | PointValue | RadialProfile | LineFlux
+_WALL_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0}
+
+
+def _wall_seconds(text: str, key: str) -> float:
+    """'600 s', '15 min', '2 h' in seconds; a ConfigError naming ``key`` otherwise."""
+    number, _, unit = text.strip().partition(" ")
+    try:
+        value = float(number)
+    except ValueError:
+        value = float("nan")
+    if unit.strip() not in _WALL_UNITS or not math.isfinite(value) or value <= 0:
+        raise ConfigError(key, f"{text!r} is not allowed; allowed: an integer >= 1 (steps) or a positive wall "
+                          f"time with a unit, one of {', '.join(_WALL_UNITS)} (e.g. '600 s', '15 min', '2 h')")
+    return value * _WALL_UNITS[unit.strip()]
 OUTPUT_FIELDS = {"velocity": "fluid", "pressure": "fluid", "displacement": "solid",
                  "mesh_displacement": "ale", "multipliers": "coupling", "contact_pressure": "contact",
                  # derived, cell-wise (mitral_fsi/derived.py); each also gets <name>_min/_max CSV columns
                  "von_mises": "solid", "sigma_x": "solid", "sigma_y": "solid", "sigma_z": "solid",
                  "sigma_xy": "solid", "eps_x": "solid", "eps_y": "solid", "eps_xy": "solid",
                  "speed": "fluid", "vorticity": "fluid", "cell_reynolds": "fluid"}
+
+
+REPORT_FIELDS = ("velocity", "displacement", "von_mises")  # what mitral_fsi/report.py's figures draw
 
 
 @dataclass(frozen=True)
@@ -474,8 +496,20 @@ class OutputConfig:
     quantities: tuple[Quantity, ...] = ()
     # after `mitral-fsi run`: figures and a Markdown report of Tables 3-4 (mitral scenes; mitral_fsi/report.py)
     report: bool = False
+    # a checkpoint (mitral_fsi/checkpoint.py) every n accepted steps (an integer) or every span of wall time
+    # ("30 s", "15 min", "2 h"); `mitral-fsi run SCENE --restart DIR` continues from the newest
+    checkpoint_every: int | str | None = None
 
     def __post_init__(self):
+        if isinstance(self.checkpoint_every, int) and self.checkpoint_every < 1:
+            raise ConfigError("checkpoint_every", f"{self.checkpoint_every!r} is out of range; allowed: an integer "
+                              ">= 1 (steps) or a wall time such as '600 s', '15 min', '2 h'")
+        if isinstance(self.checkpoint_every, str):
+            _wall_seconds(self.checkpoint_every, "checkpoint_every")
+        missing = [f for f in REPORT_FIELDS if f not in self.fields]
+        if self.report and missing:
+            raise ConfigError("report", f"the report's figures need output.fields to include {', '.join(missing)} "
+                              "(or set output.report: false)")
         names = [q.name for q in self.quantities]
         if len(set(names)) != len(names):
             raise ConfigError("quantities", f"names must be unique; got {names}")
@@ -491,6 +525,15 @@ class OutputConfig:
             count = math.floor(end / self.interval * (1 + 1e-12))
             times = [self.interval * (i + 1) for i in range(count) if self.interval * (i + 1) < end * (1 - 1e-12)]
         return sorted(set([t for t in times if t < end * (1 - 1e-12)] + [end]))
+
+    @property
+    def checkpoint_steps(self) -> int | None:
+        return self.checkpoint_every if isinstance(self.checkpoint_every, int) else None
+
+    @property
+    def checkpoint_seconds(self) -> float | None:
+        return _wall_seconds(self.checkpoint_every, "checkpoint_every") if isinstance(self.checkpoint_every, str) \
+            else None
 
     @property
     def at_times(self) -> bool:
@@ -514,6 +557,14 @@ class Scene:
     petsc: dict[str, int | float | bool | str | None] = field(default_factory=dict)
     output: OutputConfig = OutputConfig()
 
+    def __post_init__(self):
+        # the name becomes the results folder results/<name>: one plain path component
+        if not self.name or not all(c.isalnum() or c in "_-." for c in self.name) or self.name in (".", ".."):
+            raise ConfigError("name", f"{self.name!r} is not allowed; allowed: letters, digits, '_', '-', '.' "
+                              "(it names the results folder)")
+        if "\0" in self.output.directory:
+            raise ConfigError("output.directory", "a folder name cannot hold a NUL character")
+
     @property
     def physics(self) -> tuple[str, ...]:
         return tuple(p for p in ("fluid", "solid", "ale", "coupling", "contact") if getattr(self, p) is not None)
@@ -528,25 +579,77 @@ def load_scene(path: str | Path, overrides: tuple[str, ...] = ()) -> Scene:
     if not path.is_file():
         raise ConfigError("", f"scene file {str(path)!r} does not exist")
     try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f", line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
-        raise ConfigError("", f"{path} is not valid YAML{where}: {problem}") from None
+        content = path.read_bytes()
+    except OSError as err:
+        raise ConfigError("", f"{path} cannot be read: {err.strerror or err}") from None
+    try:
+        text = content.decode("utf-8")  # a UTF-8 byte order mark is allowed (YAML skips it)
+    except UnicodeDecodeError as err:
+        start = content.rfind(b"\n", 0, err.start) + 1
+        line = content.count(b"\n", 0, err.start) + 1
+        column = len(content[start:err.start].decode("utf-8", "replace")) + 1
+        raise ConfigError("", f"{path} is not UTF-8 text: byte 0x{content[err.start]:02x} at line {line}, column "
+                          f"{column} ({err.reason}); save the scene file as UTF-8") from None
+    data = _parse_yaml(text, "", str(path))
     if not isinstance(data, dict):
-        raise ConfigError("", f"{path} must hold a mapping of scene keys")
+        holds = "nothing" if data is None else f"a {type(data).__name__}"
+        raise ConfigError("", f"{path} must hold a mapping of scene keys; it holds {holds}")
     for item in overrides:
         key, sep, raw = item.partition("=")
         if not sep or not key:
             raise ConfigError("--set", f"{item!r} is not of the form section.key=value")
-        set_by_path(data, key.strip(), yaml.safe_load(raw))
+        set_by_path(data, key.strip(), _parse_yaml(raw, "--set", f"the value of {item!r}"))
     return scene_from_data(data)
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing a key given twice in one mapping (PyYAML keeps the last one silently:
+    ``dt: 0.01`` further down a section would override the first without a word)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            try:
+                duplicate = key in seen
+                seen.add(key)
+            except TypeError:  # an unhashable key: PyYAML's own constructor reports it
+                break
+            if duplicate:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"the key {key!r} is given twice in one mapping", key_node.start_mark)
+        return super().construct_mapping(node, deep=deep)
+
+
+def _parse_yaml(text: str, path: str, what: str) -> Any:
+    """``yaml.safe_load(text)``; any failure is a ConfigError at ``path`` naming ``what`` (the file or a --set
+    value)."""
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f", line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise ConfigError(path, f"{what} is not valid YAML{where}: {problem}") from None
+    except (RecursionError, MemoryError):  # PyYAML's composer recurses once per nesting level
+        raise ConfigError(path, f"{what} is not valid YAML: it is nested too deeply") from None
+    except Exception as err:  # noqa: BLE001
+        # PyYAML's constructors raise plain Python errors on some values: an integer of more than 4300 digits
+        # (ValueError), !!int / !!float on text that is none (ValueError), !!bool maybe (KeyError), !!timestamp
+        # soon (AttributeError), a date such as 2001-13-45 (ValueError)
+        raise ConfigError(path, f"{what} is not valid YAML: a value does not fit its YAML type "
+                          f"({type(err).__name__}: {err})") from None
+
+
 def scene_from_data(data: dict) -> Scene:
+    import warnings
+
     _refuse_unsupported_contact(data)
-    scene = from_mapping(Scene, data)
+    # Python's parser warns about some expression strings ('1or x', "'\d'": SyntaxWarning) before the expression
+    # check refuses them: the warning would print on stderr above the one error line
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SyntaxWarning)
+        scene = from_mapping(Scene, data)
     check_scene(scene)
     return scene
 
@@ -608,10 +711,17 @@ def _check_names(names: tuple[str, ...], table: dict[str, int], path: str, what:
         _check_name(name, table, f"{path}[{i}]", what)
 
 
+MAX_OUTPUT_TIMES = 100_000
+
+
 def check_scene(scene: Scene) -> None:
     """Cross-section checks: names against the mesh builder's tags, outputs against present physics."""
     if scene.fluid is None and scene.solid is None:
         raise ConfigError("", "the scene has no physics: give a 'fluid' and/or a 'solid' section")
+    if scene.output.interval is not None and scene.time.end / scene.output.interval > MAX_OUTPUT_TIMES:
+        raise ConfigError("output.interval", f"{scene.output.interval:g} s gives "
+                          f"{scene.time.end / scene.output.interval:.3g} output times up to time.end; allowed: at "
+                          f"most {MAX_OUTPUT_TIMES} (an interval >= {scene.time.end / MAX_OUTPUT_TIMES:.3g} s)")
     builder = meshes.builder(scene.mesh.builder)
     cells, facets = builder.CELL_TAGS, builder.FACET_TAGS
     if scene.fluid is not None:

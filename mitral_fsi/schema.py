@@ -8,7 +8,8 @@ into that tree and rejects, before anything is meshed or solved:
 - values outside a field's range, declared in the field's metadata: ``field(metadata=rng(gt=0, unit="Pa"))``,
 - values of a ``Literal`` field that are not among the allowed ones.
 
-Every error names the key path (``fluid.boundary_conditions[1].kind``) and what is allowed.
+Every error names the key path (``fluid.boundary_conditions[1].kind``) and what is allowed, on one printable
+line whatever the input holds (values are shown shortened, unprintable characters escaped).
 
 Supported annotations: ``float``, ``int``, ``str``, ``bool``, ``Literal[...]``, ``X | None``,
 ``tuple[X, ...]`` (from YAML lists), ``tuple[X, Y]`` (fixed length), ``dict[str, X]``, nested dataclasses,
@@ -20,6 +21,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import reprlib
 import types
 from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
 
@@ -28,9 +30,37 @@ class ConfigError(ValueError):
     """A scene file that cannot be run: the message names the key path and what is allowed."""
 
     def __init__(self, path: str, message: str):
-        self.path = path
-        self.message = message
-        super().__init__(f"{path}: {message}" if path else message)
+        self.path = one_line(path)
+        self.message = one_line(message)
+        super().__init__(f"{self.path}: {self.message}" if self.path else self.message)
+
+
+def one_line(text: Any) -> str:
+    """``text`` as one printable line: line breaks, control characters and lone surrogates (a YAML "\\ud800"
+    escape) as their escapes, so the message prints on any terminal and stays one line."""
+    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in str(text))
+
+
+_SHORT = reprlib.Repr(maxlevel=2, maxtuple=5, maxlist=5, maxdict=4, maxset=5, maxstring=60, maxlong=40, maxother=60)
+
+
+def shown(value: Any) -> str:
+    """A bounded repr of a value for a message: a YAML alias bomb, a 1 MB string or a 4000-digit integer
+    must not become a hang or a huge line."""
+    try:
+        return _SHORT.repr(value)
+    except Exception:  # noqa: BLE001 - an int past Python's int-to-str limit (YAML reads 0xfff... of 4000 digits)
+        if isinstance(value, int):
+            return f"<an integer of {math.floor(abs(value).bit_length() * math.log10(2)) + 1} digits>"
+        return f"<{type(value).__name__}>"
+
+
+def _hint(value: Any, allowed) -> str:
+    """' (did you mean ...?)' for a misspelt string, else ''."""
+    if not isinstance(value, str):
+        return ""
+    close = difflib.get_close_matches(value, [str(a) for a in allowed], n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def rng(*, gt: float | None = None, ge: float | None = None, lt: float | None = None,
@@ -59,7 +89,7 @@ def _check_range(value: float, meta: dict, path: str) -> None:
     bad = ((gt is not None and not value > gt) or (ge is not None and not value >= ge)
            or (lt is not None and not value < lt) or (le is not None and not value <= le))
     if bad:
-        raise ConfigError(path, f"{value!r} is out of range; allowed: {_describe_range(meta)}"
+        raise ConfigError(path, f"{shown(value)} is out of range; allowed: {_describe_range(meta)}"
                           + (f" ({meta['doc']})" if meta.get("doc") else ""))
 
 
@@ -108,26 +138,31 @@ def convert(tp: Any, value: Any, path: str, meta: dict | None = None) -> Any:
             return convert(options[0], value, path, meta)
         if all(dataclasses.is_dataclass(o) for o in options):
             return _convert_tagged(options, value, path)
+        closest = None
         for option in options:  # scalar unions such as float | str: first that fits
             try:
                 return convert(option, value, path, meta)
-            except ConfigError:
-                continue
-        raise ConfigError(path, f"{value!r} is not " + " or ".join(_type_name(o) for o in options))
+            except ConfigError as err:
+                # the refusal of the option of the value's own type says why (nan: not finite, not just "not a
+                # number or a string")
+                if closest is None and option in (float, int, str) and _same_kind(option, value):
+                    closest = err
+        if closest is not None:
+            raise closest
+        raise ConfigError(path, f"{shown(value)} is not " + " or ".join(_type_name(o) for o in options))
     if dataclasses.is_dataclass(tp):
         return from_mapping(tp, value, path)
     origin = get_origin(tp)
     if origin is Literal:
         allowed = get_args(tp)
         if value not in allowed:
-            hint = difflib.get_close_matches(str(value), [str(a) for a in allowed], n=1)
-            raise ConfigError(path, f"{value!r} is not allowed; allowed: {', '.join(repr(a) for a in allowed)}"
-                              + (f" (did you mean {hint[0]!r}?)" if hint else ""))
+            raise ConfigError(path, f"{shown(value)} is not allowed; allowed: {', '.join(repr(a) for a in allowed)}"
+                              + _hint(value, allowed))
         return value
     if origin is tuple:
         args = get_args(tp)
         if not isinstance(value, (list, tuple)):
-            raise ConfigError(path, f"expected a list, got {value!r}")
+            raise ConfigError(path, f"expected a list, got {shown(value)}")
         if len(args) == 2 and args[1] is Ellipsis:
             return tuple(convert(args[0], v, f"{path}[{i}]", meta) for i, v in enumerate(value))
         if len(value) != len(args):
@@ -136,31 +171,32 @@ def convert(tp: Any, value: Any, path: str, meta: dict | None = None) -> Any:
     if origin is dict:
         key_type, value_type = get_args(tp)
         if not isinstance(value, dict):
-            raise ConfigError(path, f"expected a mapping, got {value!r}")
+            raise ConfigError(path, f"expected a mapping, got {shown(value)}")
         return {convert(key_type, k, f"{path}", {}): convert(value_type, v, f"{path}.{k}", meta)
                 for k, v in value.items()}
     if tp is Any:
         return value
     if tp is bool:
         if not isinstance(value, bool):
-            raise ConfigError(path, f"expected true or false, got {value!r}")
+            raise ConfigError(path, f"expected true or false, got {shown(value)}")
         return value
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(path, f"expected an integer, got {value!r}")
+            raise ConfigError(path, f"expected an integer, got {shown(value)}")
         if "range" in meta:
             _check_range(value, meta, path)
         return value
     if tp is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            # YAML reads 1e5 (no dot) as a string: accept numeric strings, reject the rest
-            try:
-                value = float(value) if isinstance(value, str) else None
-            except ValueError:
-                value = None
-            if value is None:
-                raise ConfigError(path, "expected a number" + (f" [{meta['unit']}]" if meta.get("unit") else ""))
-        value = float(value)
+        unit = f" [{meta['unit']}]" if meta.get("unit") else ""
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            raise ConfigError(path, f"expected a number{unit}, got {shown(value)}")
+        try:
+            value = float(value)  # YAML reads 1e5 (no dot) as a string: accept numeric strings, reject the rest
+        except ValueError:
+            raise ConfigError(path, f"expected a number{unit}, got {shown(value)}") from None
+        except OverflowError:  # an integer literal beyond the float range (10**400)
+            raise ConfigError(path, f"{shown(value)} is too large; a number must be finite "
+                              f"(at most {1.7976931348623157e308:g})") from None
         if not math.isfinite(value):
             raise ConfigError(path, f"{value!r} is not a finite number")
         if "range" in meta:
@@ -168,9 +204,21 @@ def convert(tp: Any, value: Any, path: str, meta: dict | None = None) -> Any:
         return value
     if tp is str:
         if not isinstance(value, str):
-            raise ConfigError(path, f"expected a string, got {value!r}")
+            raise ConfigError(path, f"expected a string, got {shown(value)}")
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError:  # a YAML "\ud800" escape: a lone surrogate is no text (it cannot be printed)
+            raise ConfigError(path, f"{shown(value)} is not valid text: it holds a lone surrogate "
+                              "(an unpaired \\ud800-\\udfff escape)") from None
         return value
     raise TypeError(f"schema type {tp!r} at {path} is not supported")  # a bug in the schema, not in the input
+
+
+def _same_kind(option: type, value: Any) -> bool:
+    """``value`` is a Python value of the schema type ``option``: a str for str, an int for int, an int or a
+    float for float (bools are not numbers)."""
+    python_types = {str: (str,), int: (int,), float: (int, float)}[option]
+    return isinstance(value, python_types) and not isinstance(value, bool)
 
 
 def _convert_tagged(options: list[type], value: Any, path: str) -> Any:
@@ -181,9 +229,8 @@ def _convert_tagged(options: list[type], value: Any, path: str) -> Any:
         raise ConfigError(f"{path}.kind", f"missing; allowed: {', '.join(kinds)}")
     kind = value["kind"]
     if not isinstance(kind, str) or kind not in kinds:
-        hint = difflib.get_close_matches(str(kind), list(kinds), n=1)
-        raise ConfigError(f"{path}.kind", f"{kind!r} is not allowed; allowed: {', '.join(kinds)}"
-                          + (f" (did you mean {hint[0]!r}?)" if hint else ""))
+        raise ConfigError(f"{path}.kind", f"{shown(kind)} is not allowed; allowed: {', '.join(kinds)}"
+                          + _hint(kind, kinds))
     return from_mapping(kinds[kind], value, path)
 
 
@@ -193,13 +240,12 @@ def from_mapping(cls: type, data: Any, path: str = "") -> Any:
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise ConfigError(path, f"expected a mapping ({cls.__name__}), got {data!r}")
+        raise ConfigError(path, f"expected a mapping ({cls.__name__}), got {shown(data)}")
     fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
     for key in data:
         if key not in fields:
-            hint = difflib.get_close_matches(str(key), list(fields), n=1)
-            raise ConfigError(f"{prefix}{key}", "unknown key"
-                              + (f" (did you mean {hint[0]!r}?)" if hint else "")
+            # the key is repeated in the message: the path alone does not show an empty or a non-string key
+            raise ConfigError(f"{prefix}{key}", f"unknown key {shown(key)}" + _hint(key, fields)
                               + f"; allowed keys: {', '.join(fields)}")
     hints = get_type_hints(cls)
     dynamic = getattr(cls, "__dynamic_types__", {})
@@ -216,9 +262,29 @@ def from_mapping(cls: type, data: Any, path: str = "") -> Any:
         obj = cls(**values)
     except ConfigError as err:  # cross-field checks in __post_init__ name their own key
         raise ConfigError(f"{prefix}{err.path}" if err.path else path, err.message) from None
-    except ValueError as err:  # a dataclass outside this package (a mesh builder's Parameters) refusing values
-        raise ConfigError(path, str(err)) from None
+    except (ValueError, ArithmeticError) as err:
+        # a dataclass outside this package (a mesh builder's Parameters) refusing values, or its geometry
+        # overflowing on huge ones: its message need not name the key, so list the keys the scene sets here
+        given = ", ".join(f"{k}={shown(v)}" for k, v in data.items())
+        rest = "; the others at their defaults" if len(data) < len(fields) else ""
+        message = str(err) or type(err).__name__
+        raise ConfigError(path, message + (f" (set here: {given}{rest})" if given else "")) from None
+    except (RecursionError, MemoryError):
+        # Python's parser and AST walkers recurse: an expression string of a few hundred terms (x+x+...+x) in a
+        # __post_init__ check (expressions.parse_expression) overflows them. It is the longest string here.
+        where, text = max(_strings(values), key=lambda item: len(item[1]), default=("", ""))
+        raise ConfigError(f"{prefix}{where}" if where else path,
+                          f"{shown(text)} ({len(text)} characters) is nested too deeply to be parsed") from None
     return obj
+
+
+def _strings(values: dict[str, Any]):
+    """(key, string) for every string value of a converted mapping, also inside lists (key[i])."""
+    for name, value in values.items():
+        if isinstance(value, str):
+            yield name, value
+        elif isinstance(value, tuple):
+            yield from ((f"{name}[{i}]", v) for i, v in enumerate(value) if isinstance(v, str))
 
 
 def set_by_path(data: dict, dotted: str, value: Any) -> None:

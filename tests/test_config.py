@@ -702,3 +702,146 @@ def test_integer_petsc_options_stay_integers():
     petsc = scene_from_data(data).petsc
     assert petsc == {"snes_max_it": 50, "snes_rtol": 1e-9, "snes_linesearch_type": "bt", "snes_monitor": None}
     assert isinstance(petsc["snes_max_it"], int)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Hostile input (issue 12): one regression per hole the fuzz (tests/test_hostile_input.py) found; each of these
+# was a traceback, a second stderr line or a message that did not name the key before the fix
+# ----------------------------------------------------------------------------------------------------------
+def _load_text(tmp_path, content: bytes):
+    path = tmp_path / "scene.yaml"
+    path.write_bytes(content)
+    with pytest.raises(ConfigError) as info:
+        load_scene(path)
+    assert "\n" not in str(info.value)
+    return path, info.value
+
+
+@pytest.mark.parametrize("content, where", [
+    pytest.param(b"name: caf\xe9\n", "byte 0xe9 at line 1, column 10", id="latin-1"),
+    pytest.param(b"name: a\nmesh: {builder: turek_hron}  # \xff\n", "byte 0xff at line 2, column 32", id="comment"),
+    pytest.param("name: a\n".encode("utf-16"), "byte 0xff at line 1, column 1", id="utf-16"),
+])
+def test_scene_file_that_is_not_utf8_is_rejected(tmp_path, content, where):
+    path, err = _load_text(tmp_path, content)
+    assert err.path == "" and f"{path} is not UTF-8 text: {where}" in err.message
+
+
+@pytest.mark.parametrize("value", [
+    pytest.param("!!int xyz", id="int-tag"), pytest.param("!!float abc", id="float-tag"),
+    pytest.param("!!bool maybe", id="bool-tag"), pytest.param("!!timestamp soon", id="timestamp-tag"),
+    pytest.param("2001-13-45", id="impossible-date"), pytest.param("1" * 5000, id="5000-digit-integer"),
+    pytest.param("[" * 5000 + "]" * 5000, id="nested-too-deeply"),
+])
+def test_yaml_value_that_cannot_be_constructed_is_rejected(tmp_path, value):
+    path, err = _load_text(tmp_path, CFD1_FILE.read_bytes() + f"description: {value}\n".encode())
+    assert err.path == "" and f"{path} is not valid YAML" in err.message
+
+
+def test_override_value_that_cannot_be_constructed_is_rejected():
+    for value in ("!!int xyz", "{unclosed"):
+        with pytest.raises(ConfigError) as info:
+            load_scene(CFD1_FILE, (f"time.dt={value}",))
+        assert info.value.path == "--set" and "is not valid YAML" in info.value.message
+
+
+def test_integer_beyond_the_float_range_is_rejected():
+    assert_rejected(with_value("cfd1", "fluid.density", 10**400), "fluid.density", "is too large")
+    assert_rejected(with_value("cfd1", INLET_VALUE, [10**400, 0.0]), f"{INLET_VALUE_PATH}[0]", "is too large")
+
+
+def test_integer_too_long_to_print_is_shown_by_its_digit_count():
+    err = assert_rejected(with_value("cfd1", "name", int("f" * 4000, 16)), "name", "expected a string")
+    assert "<an integer of 4817 digits>" in err.message
+
+
+@pytest.mark.parametrize("key, value, path", [
+    pytest.param("name", "a\ud800b", "name", id="string"),
+    pytest.param(INLET_VALUE, ["x\udcff", 0.0], f"{INLET_VALUE_PATH}[0]", id="expression"),
+    pytest.param("fluid.boundary_conditions.1.boundaries", ["walls", "\ud800"],
+                 "fluid.boundary_conditions[1].boundaries[1]", id="tag-name"),
+])
+def test_lone_surrogate_in_a_string_is_rejected(key, value, path):
+    """A YAML "\\ud800" escape gives a string Python cannot encode (it crashed the expression parser and the
+    printing of the error)."""
+    err = assert_rejected(with_value("cfd1", key, value), path, "lone surrogate")
+    str(err).encode("utf-8")
+
+
+@pytest.mark.parametrize("key, shows", [
+    pytest.param("a\nb", "a\\nb", id="newline"), pytest.param("\ud800", "\\ud800", id="surrogate"),
+    pytest.param("x\u2028y", "x\\u2028y", id="line-separator"), pytest.param("", "unknown key ''", id="empty"),
+    pytest.param("tab\t", "tab\\t", id="tab"),
+])
+def test_unknown_key_is_shown_on_one_printable_line(key, shows):
+    data = copy.deepcopy(SCENE_DATA["cfd1"])
+    data[key] = 1
+    with pytest.raises(ConfigError) as info:
+        scene_from_data(data)
+    line = str(info.value)
+    assert "unknown key" in line and shows in line
+    assert len(line.splitlines()) == 1 and line.isprintable()
+    line.encode("utf-8")
+
+
+def test_alias_bomb_is_refused_quickly_with_a_short_message():
+    """8**9 leaves shared through YAML anchors: printing the value in full would never end."""
+    bomb = ["lol"] * 8
+    for _ in range(8):
+        bomb = [bomb] * 8
+    for key in ("name", "mesh.builder", "fluid.boundary_conditions.0.kind", "fluid.density"):
+        with pytest.raises(ConfigError) as info:
+            scene_from_data(with_value("cfd1", key, bomb))
+        assert len(str(info.value)) < 400
+
+
+def test_deeply_nested_value_is_shown_shortened():
+    nested = []
+    for _ in range(2000):
+        nested = [nested]
+    assert_rejected(with_value("cfd1", "name", nested), "name", "expected a string, got [[[")
+
+
+@pytest.mark.parametrize("source", ["+".join(["x"] * 600), "-" * 10000 + "1", "**".join(["1.0"] * 2000)])
+def test_expression_too_deep_for_the_parser_names_its_key(source):
+    assert_rejected(with_value("cfd1", INLET_VALUE, [source, 0.0]), f"{INLET_VALUE_PATH}[0]",
+                    "nested too deeply to be parsed")
+
+
+@pytest.mark.parametrize("source", ["1or x", "0x1for x", "'\\d' * x"])
+def test_expression_that_python_warns_about_prints_no_warning(source):
+    """Python's parser warns (SyntaxWarning) about these: the warning printed a second stderr line."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert_rejected(with_value("cfd1", INLET_VALUE, [source, 0.0]), f"{INLET_VALUE_PATH}[0]")
+    assert [str(w.message) for w in caught] == []
+
+
+def test_mesh_parameters_refused_by_the_builder_list_the_keys_set():
+    """The builder's own message ("element sizes ... must be positive") does not name the key."""
+    assert_rejected(with_value("cfd1", "mesh.parameters", {"size_far": -1.0}), "mesh.parameters",
+                    "element sizes", "(set here: size_far=-1.0; the others at their defaults)")
+
+
+def test_non_finite_petsc_option_names_why():
+    assert_rejected(with_value("cfd1", "petsc", {"snes_rtol": float("nan")}), "petsc.snes_rtol",
+                    "nan is not a finite number")
+
+
+# -- issue 12: holes the fuzz reported but could not reach (a name, a folder, an interval, a duplicate key) ----
+@pytest.mark.parametrize("override, path", [
+    ("name=../escape", "name"), ("name=''", "name"), ("output.interval=1e-9", "output.interval")])
+def test_names_folders_and_output_counts_are_bounded(override, path):
+    with pytest.raises(ConfigError) as err:
+        load_scene(CONFIGS / "mitral_systole.yaml", (override,))
+    assert err.value.path == path, err.value
+
+
+def test_a_key_given_twice_is_refused_with_its_line(tmp_path):
+    text = (CONFIGS / "fluid_mms_transient.yaml").read_text().replace("  dt: 0.05\n", "  dt: 0.05\n  dt: 0.5\n")
+    path = tmp_path / "twice.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=r"not valid YAML, line \d+, column 3: the key 'dt' is given twice"):
+        load_scene(path)
