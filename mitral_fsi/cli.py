@@ -1,7 +1,9 @@
 """Command line: ``mitral-fsi run|validate|mesh SCENE.yaml [--set key.path=value ...] [--output DIR]``.
 
-Exit codes: 0 success, 2 bad input (the scene file, an override, a mesh tag), 3 a run that stopped because a
-step did not converge after its retries (the message gives the SNES reason).
+Exit codes: 0 success, 2 bad input (the scene file, an override, a mesh tag, a checkpoint that does not fit),
+3 a run that stopped for a reason it names (mitral_fsi/run_control.py: Newton divergence with the SNES reason,
+step below time.dt_min, inverted mesh, penetration, non-finite values), 4 a run interrupted by SIGTERM/SIGINT or
+the time.max_wall guard after writing a checkpoint (``--restart DIR`` continues it).
 """
 from __future__ import annotations
 
@@ -10,6 +12,7 @@ import sys
 
 EXIT_BAD_INPUT = 2
 EXIT_SOLVE_FAILED = 3
+EXIT_INTERRUPTED = 4
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -26,6 +29,8 @@ def _parser() -> argparse.ArgumentParser:
         if name == "run":
             p.add_argument("--verbose", action="store_true", help="every quantity on the step line (they are all "
                            "in quantities.csv anyway)")
+            p.add_argument("--restart", metavar="DIR", default=None,
+                           help="continue the run whose results folder is DIR from its newest checkpoint")
     text = "figures and a Markdown report (Tables 3-4 next to the seed's) of a finished mitral run"
     p = sub.add_parser("report", help=text, description=text)
     p.add_argument("results", help="results folder of a run (with quantities.csv and the .h5 files)")
@@ -72,12 +77,25 @@ def main(argv: list[str] | None = None) -> int:
             if comm.rank == 0:
                 print(f"mesh with cell and facet tags written to {path} (picture: {path.with_suffix('.png')})")
             return 0
-        from .simulation import Simulation, SimulationError
-        simulation = Simulation(scene, comm, args.output, verbose=args.verbose)
+        from .simulation import RunInterrupted, Simulation, SimulationError
+        output = args.output
+        if args.restart:
+            from pathlib import Path
+            if output and Path(output).resolve() != Path(args.restart).resolve():
+                raise ConfigError("--output", f"a restarted run writes into its results folder {args.restart}; "
+                                  f"leave out --output or give the same folder")
+            if not Path(args.restart).is_dir():
+                raise ConfigError("--restart", f"{args.restart!r} is not a results folder")
+            output = args.restart
+        simulation = Simulation(scene, comm, output, verbose=args.verbose)
         try:
-            simulation.run()
+            simulation.run(restart=bool(args.restart))
         except SimulationError as err:
-            return fail(EXIT_SOLVE_FAILED, str(err))
+            return fail(EXIT_SOLVE_FAILED, f"stopped ({err.reason}): {err}")
+        except RunInterrupted as err:
+            if comm.rank == 0:
+                print(f"mitral-fsi: {err}", file=sys.stderr, flush=True)
+            return EXIT_INTERRUPTED
         if comm.rank == 0:
             if scene.output.report:
                 from .report import DEFAULT_TIMES, write_figures, write_report

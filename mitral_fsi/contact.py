@@ -554,18 +554,15 @@ class Contact:
             p.prepare()
         self.timers["search"] += time.perf_counter() - t0
 
-    def attach(self, b, block: int):
-        """Where the solid displacement sits in the solver's (possibly blocked, kind="mpi") system: ``b`` is the
-        solver's residual vector, ``block`` the index of the displacement among its unknowns.
+    def attach(self, local_offset: int, ownership_start: int):
+        """Where the solid displacement sits in the solver's (possibly blocked, kind="mpi") system: its owned dofs
+        start at ``local_offset`` of this rank's rows, which start at global row ``ownership_start`` (both from
+        the solver: ``NonlinearSolver.block_offsets`` and ``ownership_start``).
 
-        DOLFINx stacks the owned dofs of every block per rank (rank r owns [rstart_r, rend_r): block 0's owned
-        dofs, then block 1's, ...; the vector's ``_blocks`` attribute holds the local offsets). The map from the
-        solid's own global dof numbers to the monolithic ones is gathered onto every rank (a few thousand
-        entries in 2D), so master dofs owned by another rank are addressed correctly."""
+        The map from the solid's own global dof numbers to the monolithic ones is gathered onto every rank (a
+        few thousand entries in 2D), so master dofs owned by another rank are addressed correctly."""
         p0 = self.pairs[0]
-        blocks = b.getAttr("_blocks")
-        offset = 0 if blocks is None else int(blocks[0][block])
-        rstart = b.getOwnershipRange()[0]
+        offset, rstart = int(local_offset), int(ownership_start)
         self._local_offset = offset
         own_solid = p0.rstart + np.arange(p0.nloc, dtype=np.int64)
         own_mono = rstart + offset + np.arange(p0.nloc, dtype=np.int64)
@@ -657,6 +654,15 @@ class Contact:
             report = SolveReport(False, report.reason, iterations, history, wall)
             return report
         return SolveReport(report.converged, report.reason, iterations, history, wall, report.at_roundoff)
+
+    def too_deep(self, values: dict[str, float]):
+        """(slave, master, depth, bound) of the first pair whose deepest penetration (from this step's quantities)
+        exceeds contact.max_penetration x h, the pair's smallest slave facet length; None if none does."""
+        for p in self.pairs:
+            depth, bound = -values[f"{p.prefix}_min_gap"], self.config.max_penetration * p.h
+            if depth > bound:
+                return p.slave_name, p.master_name, depth, bound
+        return None
 
     # -- the time loop's physics interface -----------------------------------------------------------------------
     def named_state(self):

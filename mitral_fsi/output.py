@@ -1,9 +1,9 @@
 """Results as they are computed: XDMF time series for ParaView and a CSV of the quantities of interest.
 
-Both are written after every accepted step (the CSV flushed and synced, the XDMF's HDF5 data and XML index
-rewritten by DOLFINx on each write), so a crash loses at most the step in progress.
-XDMF holds fields at the mesh's degree: P2 fields are interpolated to P1 (the mesh is linear), which is
-what ParaView's XDMF reader expects.
+Both are written after every accepted step (the CSV flushed and synced; the XDMF by ``field_series``, which
+closes the HDF5 file after each step and only then rewrites the XML index), so a crash loses at most the step
+in progress. XDMF holds fields at the mesh's degree: P2 fields are interpolated to P1 (the mesh is linear),
+which is what ParaView's XDMF reader expects.
 """
 from __future__ import annotations
 
@@ -12,18 +12,21 @@ import os
 from pathlib import Path
 
 import basix.ufl
-from dolfinx import fem, io
+from dolfinx import fem
+
+from .field_series import FieldSeries
+from .schema import ConfigError
 
 
 class FieldWriter:
-    """One XDMF file per sub-domain (``fluid.xdmf``, ``solid.xdmf``) with the requested fields."""
+    """One XDMF file per sub-domain (``fluid.xdmf``, ``solid.xdmf``) with the requested fields, all of them on
+    one temporal grid. ``restart_time``: keep the steps of the existing files up to that time and append."""
 
-    def __init__(self, directory: Path, domain_name: str, functions: list[fem.Function]):
+    def __init__(self, directory: Path, domain_name: str, functions: list[fem.Function],
+                 restart_time: float | None = None):
         self.functions = functions
         msh = functions[0].function_space.mesh
-        self.path = directory / f"{domain_name}.xdmf"
-        self.file = io.XDMFFile(msh.comm, str(self.path), "w")
-        self.file.write_mesh(msh)
+        self.path = Path(directory) / f"{domain_name}.xdmf"
         self._written = []
         for f in functions:
             if f.function_space.ufl_element().embedded_superdegree == 0:  # cell data (DG0): as it is
@@ -32,29 +35,41 @@ class FieldWriter:
             shape = f.function_space.value_shape
             element = basix.ufl.element("Lagrange", msh.basix_cell(), 1, shape=shape if shape else None)
             self._written.append(fem.Function(fem.functionspace(msh, element), name=f.name))
+        self.series = FieldSeries(self.path, self._written, restart_time=restart_time)
 
     def write(self, t: float) -> None:
         for source, target in zip(self.functions, self._written):
             if target is not source:
                 target.interpolate(source)
-            self.file.write_function(target, t)
+                target.x.scatter_forward()
+        self.series.write(t)
 
     def close(self) -> None:
-        self.file.close()
+        self.series.close()
 
 
 class QuantityTable:
-    """The per-step CSV (rank 0 writes; the others hold nothing)."""
+    """The per-step CSV (rank 0 writes; the others hold nothing).
 
-    def __init__(self, path: Path, columns: list[str], comm):
+    ``keep``: continue an existing table (a restart), keeping its rows for which keep(row) is true (those up
+    to the checkpoint; rows written after it by the interrupted run are dropped) and appending after them."""
+
+    def __init__(self, path: Path, columns: list[str], comm, keep_steps: int | None = None, keep=None):
         self.comm = comm
         self.columns = columns
         self._file = None
+        if keep_steps is not None:
+            keep = (lambda row: int(row["step"]) <= keep_steps)
         if comm.rank == 0:
-            self._file = open(path, "w", newline="")
+            kept = _kept_rows(path, columns, keep) if keep is not None else []
+            temporary = path.with_suffix(".tmp")
+            with open(temporary, "w", newline="") as f:
+                writer = csv.DictWriter(f, fieldnames=columns)
+                writer.writeheader()
+                writer.writerows(kept)
+            os.replace(temporary, path)
+            self._file = open(path, "a", newline="")
             self._writer = csv.DictWriter(self._file, fieldnames=columns)
-            self._writer.writeheader()
-            self._file.flush()
 
     def append(self, row: dict) -> None:
         self.extend([row])
@@ -73,6 +88,16 @@ class QuantityTable:
             self._file.close()
 
 
+def _kept_rows(path: Path, columns: list[str], keep) -> list[dict]:
+    if not path.is_file():
+        return []
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        if reader.fieldnames != columns:
+            raise ConfigError("--restart", f"{path} has other columns than this run writes; it cannot be continued")
+        return [row for row in reader if keep(row)]
+
+
 class ContactProfileWriter:
     """``contact_profile.csv``: the contact pressure and gap at every slave node (the P2 mid-edge nodes too)
     at each field output, ordered along the face, with the deformed position (ParaView: CSV reader, Table To
@@ -81,9 +106,10 @@ class ContactProfileWriter:
 
     COLUMNS = ["time", "slave", "position", "x", "y", "contact_pressure", "gap"]
 
-    def __init__(self, path: Path, contact):
+    def __init__(self, path: Path, contact, restart_time: float | None = None):
         self.contact = contact
-        self.table = QuantityTable(path, self.COLUMNS, contact.comm)
+        keep = None if restart_time is None else (lambda row: float(row["time"]) <= restart_time * (1 + 1e-12))
+        self.table = QuantityTable(path, self.COLUMNS, contact.comm, keep=keep)
 
     def write(self, t: float) -> None:
         rows = []

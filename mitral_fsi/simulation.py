@@ -6,6 +6,7 @@ sub-mesh and nothing else; a solid-only scene has the displacement on the solid 
 from __future__ import annotations
 
 import json
+import signal
 import sys
 import time
 from dataclasses import dataclass
@@ -15,6 +16,7 @@ from mpi4py import MPI
 
 import numpy as np
 
+from .checkpoint import CheckpointStore, read_checkpoint, resume_run, write_checkpoint
 from .config import Scene, as_plain_data
 from .domain import build_parent_mesh, extract_subdomain
 from .output import ContactProfileWriter, FieldWriter, QuantityTable
@@ -30,15 +32,13 @@ from .quantities import build_evaluators
 from .physics import restore, snapshot
 from .solver import JacobianReuse, NonlinearSolver, SolveReport
 from .step_control import Step, StepFailure, controller, land
+from .run_control import (CheckpointSchedule, RunInterrupted, SignalWatch, SimulationError, wall_exceeded,
+                          write_status)
 from .time_integration import BDF
 
 
 DERIVED_BY_PHYSICS = {"fluid": FLUID_FIELDS, "solid": SOLID_FIELDS}
 SOLID_MAX_ORDER = 2  # highest adaptive BDF order with a solid (see Simulation.__init__)
-
-
-class SimulationError(RuntimeError):
-    """A run that cannot go on (a step that does not converge after every retry); the message says why."""
 
 
 @dataclass
@@ -60,7 +60,10 @@ class StepRecord:
                "failed_solves", "factorizations", "wall_time")
 
     def row(self) -> dict:
-        return {**{c: getattr(self, c) for c in self.COLUMNS}, **self.quantities}
+        row = {**{c: getattr(self, c) for c in self.COLUMNS}, **self.quantities}
+        if not np.isfinite(self.error_estimate):  # not applicable (fixed steps, the first adaptive step)
+            row["error_estimate"] = ""
+        return row
 
 
 class Log:
@@ -167,13 +170,15 @@ class Simulation:
                                       contributors=[self.contact] if self.contact else (),
                                       entity_maps=self.integration.entity_maps or None, reuse=reuse)
         if self.contact:
-            self.contact.attach(self.solver.problem.b, unknowns.index(self.by_name["solid"].displacement))
+            block = unknowns.index(self.by_name["solid"].displacement)
+            self.contact.attach(self.solver.block_offsets()[block], self.solver.ownership_start())
         self.evaluators = build_evaluators(scene, self.by_name, self.integration, self.coupling)
         if self.contact:
             self.evaluators.append(self.contact)
         self.derived: list[DerivedFields] = []  # built with the writers in run()
         self.setup_time = time.perf_counter() - start
         self.records: list[StepRecord] = []
+        self.checkpoints = CheckpointStore(self.output_dir, comm)
 
     # ---------------------------------------------------------------------------------------------------
     def summary(self) -> str:
@@ -222,12 +227,23 @@ class Simulation:
                 raise SimulationError(
                     f"t = {t:.6g} s: the fluid mesh is {'inverted' if jacobian <= 0 else 'too distorted'}: "
                     f"min det(I + grad w) = {jacobian:.3e} <= ale.min_jacobian = {self.scene.ale.min_jacobian:g} "
-                    f"in the cell at reference position ({where[0]:.4g}, {where[1]:.4g}) m")
+                    f"in the cell at reference position ({where[0]:.4g}, {where[1]:.4g}) m", "mesh_jacobian")
         if self.coupling:
             values.update(self.coupling.extremes())
         for derived in self.derived:
             derived.update()
             values.update(derived.extremes())
+        bad = sorted(k for k, v in values.items() if not np.isfinite(v))
+        if bad:
+            raise SimulationError(f"t = {t:.6g} s: quantities {', '.join(bad)} are not finite", "non_finite")
+        if self.contact:
+            deepest = self.contact.too_deep(values)
+            if deepest:
+                slave, master, depth, bound = deepest
+                raise SimulationError(
+                    f"t = {t:.6g} s: {slave!r} penetrates {master!r} by {depth:.3e} m, deeper than "
+                    f"contact.max_penetration x h = {bound:.3e} m (raise contact.penalty or use the "
+                    "augmented Lagrangian)", "penetration")
         return values
 
     def _check_finite(self, t: float) -> None:
@@ -235,14 +251,21 @@ class Simulation:
             for u in p.unknowns:
                 bad = self.comm.allreduce(int(not np.all(np.isfinite(u.x.array))), op=MPI.SUM)
                 if bad:
-                    raise SimulationError(f"t = {t:.6g} s: field {u.name!r} is not finite after a converged solve")
+                    raise SimulationError(f"t = {t:.6g} s: field {u.name!r} is not finite after a converged solve",
+                                          "non_finite")
 
     # ---------------------------------------------------------------------------------------------------
-    def run(self) -> list[StepRecord]:
-        self.log(self.summary())
+    def run(self, restart: bool = False) -> list[StepRecord]:
+        """Solves the scene, writing results as they come; with ``restart`` continues from the newest checkpoint
+        in the results folder (appending to its CSV and XDMF series). Ends with status.json saying how."""
         out = self.scene.output
+        resume = read_checkpoint(self) if restart else None
+        self.log(self.summary())
+        if resume is None:
+            self.checkpoints.clear()
         if self.comm.rank == 0:
             (self.output_dir / "scene.json").write_text(json.dumps(as_plain_data(self.scene), indent=1))
+        since = resume["meta"]["time"] if resume else None
         writers = []
         self.derived = []
         for p in self.physics:
@@ -252,9 +275,9 @@ class Simulation:
                 self.derived.append(DerivedFields(p, derived_names))
                 functions += self.derived[-1].functions
             if functions:
-                writers.append(FieldWriter(self.output_dir, p.name, functions))
+                writers.append(FieldWriter(self.output_dir, p.name, functions, restart_time=since))
         if self.contact and "contact_pressure" in out.fields:
-            writers.append(ContactProfileWriter(self.output_dir / "contact_profile.csv", self.contact))
+            writers.append(ContactProfileWriter(self.output_dir / "contact_profile.csv", self.contact, since))
         columns = list(StepRecord.COLUMNS)
         columns += [n for e in self.evaluators for n in e.names]
         if self.mesh_motion:
@@ -262,18 +285,33 @@ class Simulation:
         if self.coupling:
             columns += [f"lambda_{a}_{m}" for a in "xy" for m in ("min", "max")]
         columns += [f"{f.name}_{m}" for d in self.derived for f in d.functions for m in ("min", "max")]
-        table = QuantityTable(self.output_dir / "quantities.csv", columns, self.comm)
+        table = QuantityTable(self.output_dir / "quantities.csv", columns, self.comm,
+                              keep_steps=resume["meta"]["step"] if resume else None)
+        status = dict(status="running", reason="", message="", time=since or 0.0, step=0)
+        write_status(self.output_dir, self.comm, **status)
         try:
             if self.scene.time.mode == "steady":
                 self._run_steady(writers, table)
             else:
-                self._run_transient(writers, table)
+                self._run_transient(writers, table, resume)
+            status.update(status="finished")
+        except SimulationError as err:
+            status.update(status="stopped", reason=err.reason, message=str(err))
+            raise
+        except RunInterrupted as err:
+            status.update(status="interrupted", reason=err.reason, message=str(err), checkpoint=str(err.checkpoint))
+            raise
         finally:
             for w in writers:
                 w.close()
             table.close()
+            if self.records:
+                status.update(time=self.records[-1].time, step=self.records[-1].step)
+            write_status(self.output_dir, self.comm, **status)
+            self.comm.Barrier()  # every rank returns with the status (and every file) on disk
         return self.records
 
+    # -- checkpoints -------------------------------------------------------------------------------------------
     def _record(self, record: StepRecord, writers, table, write_fields: bool) -> None:
         self._check_finite(record.time)
         record.quantities = self._quantities(record.time)
@@ -319,70 +357,91 @@ class Simulation:
                 raise SimulationError(
                     f"steady solve did not converge at load factor {target:.4g} (t = {t:g} s) after "
                     f"{retries - 1} retries: SNES reason {report.reason_name} ({report.reason}), "
-                    f"residual norms {['%.2e' % r for r in report.residual_norms]}")
+                    f"residual norms {['%.2e' % r for r in report.residual_norms]}", "newton_divergence")
             step /= 2.0
             self.log(f"  load factor {target:.4g}: {report.reason_name}; retrying with increment {step:.4g}")
         self._record(StepRecord(1, t, 0.0, iterations, report.final_residual, wall, {},
                                 failed_solves=retries, factorizations=self.solver.factorizations),
                      writers, table, True)
 
-    def _run_transient(self, writers, table) -> None:
-        """BDF steps from 0 to end under the scene's step controller (fixed steps, or adaptive with error
-        control); steps end exactly on the output times. A step that fails Newton or the error test is undone
-        (every named state restored) and never written."""
+    def _run_transient(self, writers, table, resume: dict | None = None) -> None:
+        """BDF steps from 0 (or a checkpoint) to end under the scene's step controller (fixed steps, or adaptive
+        with error control); steps end exactly on the output times. A step that fails Newton or the error test
+        is undone (every named state restored) and never written. Checkpoints as scheduled, and on a signal or
+        at time.max_wall (then the run stops with RunInterrupted)."""
         times, out = self.scene.time, self.scene.output
         control = controller(times, self.max_order)
         targets = out.landing_times(times.end)
         integrator = self.integrator
-        t, number, newton_total, wall_total = 0.0, 0, 0, 0.0
-        integrator.start(0.0)
-        step = control.first()
-        while t < times.end * (1 - 1e-12):
-            dt, landing = land(t, step.dt, targets) if control.adaptive else land(t, step.dt, targets, 1 + 1e-9, False)
-            step = Step(dt, None if step.order is None else min(step.order, integrator.available_order))
-            saved = self.named_state()
-            integrator.begin_step(step.dt, step.order)
-            self.solver.new_step(integrator.leading_coefficient)
-            self._update_loads(t + step.dt, 1.0)
-            if control.adaptive:
-                integrator.predict()
-            report = self._solve()
-            newton_total += report.iterations
-            wall_total += report.wall_time
-            if not report.converged:
-                self.restore_state(saved)
-                why = (f"SNES reason {report.reason_name} ({report.reason}), residual norms "
-                       f"{['%.2e' % r for r in report.residual_norms]}")
-                try:
-                    step = control.after_failure(step, t, why)
-                except StepFailure as err:
-                    raise SimulationError(str(err)) from None
-                self.log(f"  t={t + dt:.6g}: {report.reason_name} after {report.iterations} Newton iterations; "
-                         f"retrying with dt={step.dt:.3g}")
-                continue
-            order = integrator.order
-            error = float("nan")
-            if control.adaptive:
-                errors = {q: integrator.error_norm(q, times.rtol, times.atol, self.comm)
-                          for q in integrator.estimable_orders()}
-                error = errors.get(order, float("nan"))
-                try:
-                    keep, step = control.after_solve(Step(dt, order), errors, t)
-                except StepFailure as err:
-                    raise SimulationError(str(err)) from None
-                if not keep:
+        started = time.perf_counter()
+        schedule = CheckpointSchedule(out, self.comm)
+        if resume:
+            t, number, step = resume_run(self, resume, control)
+        else:
+            t, number = 0.0, 0
+            integrator.start(0.0)
+            step = control.first()
+        checkpointed = number if resume else -1
+        with SignalWatch(self.comm) as signals:
+            while t < times.end * (1 - 1e-12):
+                dt, landing = land(t, step.dt, targets) if control.adaptive else land(t, step.dt, targets, 1 + 1e-9, False)
+                step = Step(dt, None if step.order is None else min(step.order, integrator.available_order))
+                saved = self.named_state()
+                integrator.begin_step(step.dt, step.order)
+                self.solver.new_step(integrator.leading_coefficient)
+                self._update_loads(t + step.dt, 1.0)
+                if control.adaptive:
+                    integrator.predict()
+                report = self._solve()
+                if not report.converged:
                     self.restore_state(saved)
-                    self.log(f"  t={t + dt:.6g}: rejected (error {error:.2f} x tolerance at order {order}); "
-                             f"retrying with dt={step.dt:.3g}, order {step.order}")
+                    why = (f"SNES reason {report.reason_name} ({report.reason}), residual norms "
+                           f"{['%.2e' % r for r in report.residual_norms]}")
+                    try:
+                        step = control.after_failure(step, t, why)
+                    except StepFailure as err:
+                        raise SimulationError(str(err), err.reason) from None
+                    self.log(f"  t={t + dt:.6g}: {report.reason_name} after {report.iterations} Newton iterations; "
+                             f"retrying with dt={step.dt:.3g}")
                     continue
-            else:
-                step = control.after_solve(step)[1]
-            integrator.accept()
-            t = landing if landing is not None else t + dt
-            number += 1
-            record = StepRecord(number, t, dt, report.iterations, report.final_residual, report.wall_time, {},
-                                order=order, error_estimate=error, rejected_steps=control.rejected,
-                                failed_solves=control.failures, factorizations=self.solver.factorizations)
-            at_output = landing is not None if out.at_times else (number % out.every == 0 or t >= times.end * (1 - 1e-12))
-            self._record(record, writers, table, at_output)
-            self.log.progress(t / times.end)
+                order = integrator.order
+                error = float("nan")
+                if control.adaptive:
+                    errors = {q: integrator.error_norm(q, times.rtol, times.atol, self.comm)
+                              for q in integrator.estimable_orders()}
+                    error = errors.get(order, float("nan"))
+                    try:
+                        keep, step = control.after_solve(Step(dt, order), errors, t)
+                    except StepFailure as err:
+                        raise SimulationError(str(err), err.reason) from None
+                    if not keep:
+                        self.restore_state(saved)
+                        self.log(f"  t={t + dt:.6g}: rejected (error {error:.2f} x tolerance at order {order}); "
+                                 f"retrying with dt={step.dt:.3g}, order {step.order}")
+                        continue
+                else:
+                    step = control.after_solve(step)[1]
+                integrator.accept()
+                t = landing if landing is not None else t + dt
+                number += 1
+                record = StepRecord(number, t, dt, report.iterations, report.final_residual, report.wall_time, {},
+                                    order=order, error_estimate=error, rejected_steps=control.rejected,
+                                    failed_solves=control.failures, factorizations=self.solver.factorizations)
+                at_output = landing is not None if out.at_times else (number % out.every == 0 or t >= times.end * (1 - 1e-12))
+                self._record(record, writers, table, at_output)
+                self.log.progress(t / times.end)
+                signal_number = signals.requested()
+                if signal_number or wall_exceeded(started, times.max_wall, self.comm):
+                    path = write_checkpoint(self, t, number, step, control)
+                    why = (f"{signal.Signals(signal_number).name}" if signal_number else
+                           f"time.max_wall = {times.max_wall:g} s exceeded")
+                    raise RunInterrupted(f"interrupted at t = {t:.6g} s (step {number}): {why}; checkpoint "
+                                         f"{path}; continue with --restart {self.output_dir}",
+                                         "signal" if signal_number else "max_wall", path)
+                if schedule.due(number):
+                    write_checkpoint(self, t, number, step, control)
+                    schedule.written()
+                    checkpointed = number
+        if schedule.enabled and checkpointed != number:  # the end: a run that can be continued past it
+            write_checkpoint(self, t, number, step, control)
+

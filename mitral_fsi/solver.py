@@ -75,8 +75,9 @@ class JacobianReuse:
     linearly. It is kept while that is cheap: every iteration must reduce the residual by ``max_contraction`` or
     better (otherwise the next iteration rebuilds), the BDF leading coefficient (the mass-matrix weight, 1/dt
     times a constant of the order) must be within ``coefficient_ratio`` of its value at the factorization, and a
-    solve that fails with a kept factorization is repeated once from the same start with a fresh one (a
-    Jacobian without the contact stiffness of a new contact is a reason to rebuild, not to cut the step)."""
+    solve that fails with a kept factorization is repeated once from the same start as full Newton, a fresh
+    Jacobian every iteration (a Jacobian without the contact stiffness of a new contact is a reason to rebuild,
+    not to cut the step)."""
 
     enabled: bool = False
     max_contraction: float = 0.25
@@ -111,8 +112,23 @@ class NonlinearSolver:
         self._rebuild = True
         self._coefficient_at_factorization: float | None = None
         self._used_kept = False
+        self._fresh_only = False  # the repeat of a failed solve: a fresh Jacobian every iteration
         self._coefficient: float | None = None
         self._wrap_assembly()
+
+    def block_offsets(self) -> list[int]:
+        """Where each unknown's owned dofs start in this rank's part of the monolithic vector and matrix rows
+        (kind="mpi": every rank stacks the owned dofs of unknown 0, then 1, ...; ghosts are not in the system)."""
+        offsets, start = [], 0
+        for u in self.unknowns:
+            offsets.append(start)
+            imap = u.function_space.dofmap.index_map
+            start += imap.size_local * u.function_space.dofmap.index_map_bs
+        return offsets
+
+    def ownership_start(self) -> int:
+        """The global index of this rank's first row of the monolithic system."""
+        return self.problem.b.getOwnershipRange()[0]
 
     def new_step(self, leading_coefficient: float | None = None) -> None:
         """A new (or retried) step: rebuild if the BDF leading coefficient moved too far since the factorization."""
@@ -123,8 +139,32 @@ class NonlinearSolver:
         if ratio > self.reuse.coefficient_ratio:
             self._rebuild = True
 
+    def state(self) -> tuple[dict, dict]:
+        """The reuse policy's state (plain data) and, while a factorization is kept, the local rows of the
+        Jacobian it factorizes (CSR arrays): a restarted run factorizes the same matrix and so takes the same
+        Newton iterates as the run that was not interrupted."""
+        meta = {"factorizations": self.factorizations, "reuses": self.reuses, "have_jacobian": self._have_jacobian,
+                "rebuild": self._rebuild, "coefficient_at_factorization": self._coefficient_at_factorization}
+        arrays = {}
+        if self.reuse.enabled and self._have_jacobian and not self._rebuild:
+            A = self.snes.getJacobian()[0]
+            arrays = dict(zip(("indptr", "indices", "values"), A.getValuesCSR()))
+        return meta, arrays
+
+    def restore(self, meta: dict, arrays: dict) -> None:
+        self.factorizations, self.reuses = meta["factorizations"], meta["reuses"]
+        self._coefficient_at_factorization = meta["coefficient_at_factorization"]
+        self._have_jacobian, self._rebuild = bool(arrays) and meta["have_jacobian"], meta["rebuild"] or not arrays
+        if arrays:
+            A = self.snes.getJacobian()[0]
+            # the kept Jacobian may hold entries (a contact's) beyond the pattern DOLFINx allocates
+            A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+            A.zeroEntries()
+            A.setValuesCSR(arrays["indptr"], arrays["indices"], arrays["values"])
+            A.assemble()
+
     def _keep_factorization(self) -> bool:
-        if not (self.reuse.enabled and self._have_jacobian) or self._rebuild:
+        if not (self.reuse.enabled and self._have_jacobian) or self._rebuild or self._fresh_only:
             return False
         h = self._history
         if len(h) >= 2 and h[-1] > self.reuse.max_contraction * h[-2]:
@@ -230,7 +270,7 @@ class NonlinearSolver:
 
     def solve(self) -> SolveReport:
         """Newton from the unknowns' current values; a solve that failed with a kept factorization is repeated
-        once from the same start with a fresh Jacobian (its iterations and time count in the report)."""
+        once from the same start as full Newton (its iterations and time count in the report)."""
         start = [u.x.array.copy() for u in self.unknowns] if self.reuse.enabled else None
         report = self._solve_once()
         if report.converged or not (self.reuse.enabled and self._used_kept):
@@ -239,8 +279,14 @@ class NonlinearSolver:
             return report
         for u, a in zip(self.unknowns, start):
             u.x.array[:] = a
-        self._rebuild = True
-        again = self._solve_once()
+        # measured (mitral scene, leaflets at 0.5 / 0.2 MPa): repeating with only the first Jacobian fresh kept a
+        # factorization at the same iteration and diverged the same way through every halving of dt, where full
+        # Newton converges; so the repeat is full Newton throughout
+        self._fresh_only = True
+        try:
+            again = self._solve_once()
+        finally:
+            self._fresh_only = False
         if not again.converged:
             self._rebuild = True
         return SolveReport(again.converged, again.reason, report.iterations + again.iterations,

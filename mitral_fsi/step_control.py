@@ -34,7 +34,25 @@ BIAS_SAME, BIAS_CHANGE = 2.0, 3.0
 
 
 class StepFailure(RuntimeError):
-    """No step can be made: the message says why (retries exhausted, step below dt_min)."""
+    """No step can be made: the message says why; ``reason`` classifies it (``newton_divergence``: the retries
+    are exhausted, ``step_below_dt_min``: the step fell below time.dt_min)."""
+
+    def __init__(self, message: str, reason: str):
+        super().__init__(message)
+        self.reason = reason
+
+
+class _Stateful:
+    """The controller's counters and memory as plain data (a checkpoint's ``controller`` entry)."""
+
+    _STATE: tuple[str, ...] = ()
+
+    def state(self) -> dict:
+        return {name: getattr(self, name) for name in self._STATE}
+
+    def restore(self, state: dict) -> None:
+        for name in self._STATE:
+            setattr(self, name, state[name])
 
 
 @dataclass(frozen=True)
@@ -60,8 +78,9 @@ def land(t: float, dt: float, targets: list[float], stretch: float = 1.05,
     return dt, None
 
 
-class FixedSteps:
+class FixedSteps(_Stateful):
     adaptive = False
+    _STATE = ("retries", "accepted", "rejected", "failures")
 
     def __init__(self, config):
         self.config = config
@@ -76,7 +95,10 @@ class FixedSteps:
         self.retries += 1
         if self.retries > self.config.max_retries:
             raise StepFailure(f"step to t = {t + step.dt:.6g} s did not converge after {self.config.max_retries} "
-                              f"halvings of dt: {why}")
+                              f"halvings of dt: {why}", "newton_divergence")
+        if step.dt / 2.0 < self.config.dt_min:
+            raise StepFailure(f"at t = {t:.6g} s the step size {step.dt / 2.0:.3g} s fell below time.dt_min = "
+                              f"{self.config.dt_min:g} s ({why})", "step_below_dt_min")
         return Step(step.dt / 2.0, None)
 
     def after_solve(self, step: Step, errors: dict[int, float] | None = None) -> tuple[bool, Step]:
@@ -85,8 +107,10 @@ class FixedSteps:
         return True, Step(self.config.dt, None)
 
 
-class AdaptiveSteps:
+class AdaptiveSteps(_Stateful):
     adaptive = True
+    _STATE = ("accepted", "rejected", "failures", "steps_at_order", "_last_order", "_rejections_in_a_row",
+              "_failures_in_a_row", "_recent_rejection")
 
     def __init__(self, config, max_order: int | None = None):
         self.config = config
@@ -105,7 +129,7 @@ class AdaptiveSteps:
         dt = min(dt, self.config.dt_max) if self.config.dt_max else dt
         if dt < self.config.dt_min:
             raise StepFailure(f"at t = {t:.6g} s the step size {dt:.3g} s fell below time.dt_min = "
-                              f"{self.config.dt_min:g} s ({why})")
+                              f"{self.config.dt_min:g} s ({why})", "step_below_dt_min")
         return dt
 
     def after_failure(self, step: Step, t: float, why: str) -> Step:
@@ -114,7 +138,7 @@ class AdaptiveSteps:
         self._failures_in_a_row += 1
         if self._failures_in_a_row > self.config.max_retries:
             raise StepFailure(f"step from t = {t:.6g} s did not converge after {self.config.max_retries} "
-                              f"reductions of dt: {why}")
+                              f"reductions of dt: {why}", "newton_divergence")
         order = step.order if self._failures_in_a_row < 2 else max(1, step.order - 1)
         self._recent_rejection = True
         return Step(self._bounded(step.dt * FAILURE_FACTOR, t, why), order)

@@ -236,8 +236,9 @@ def test_fsi_jacobian_with_contact_is_the_derivative_of_the_residual(systole):
     sim = systole
     snes, problem, contact = sim.solver.snes, sim.solver.problem, sim.contact
     x = problem.x.copy()
-    offsets = problem.b.getAttr("_blocks")[0]
+    offsets = problem.b.getAttr("_blocks")[0]  # DOLFINx's own record of the layout, to check the solver's
     k = sim.solver.unknowns.index(sim.by_name["solid"].displacement)
+    assert list(offsets[:-1]) == sim.solver.block_offsets()
     assert k > 0 and contact._local_offset == offsets[k]  # the displacement is not the first block
     mask = contact._dirichlet_mask().getArray(readonly=True)
     rng = np.random.default_rng(3 + sim.comm.rank)

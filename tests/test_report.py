@@ -193,7 +193,7 @@ def test_report_lists_the_contact_zone_of_the_run(short_run):
     rows = _markdown_table(text, "The contact zone")
     assert [r["pair"] for r in rows] == ["contact"] * len(TIMES)
     for row in rows:
-        csv_row = {k: float(v) for k, v in by_time[float(row["t (s)"])].items()}
+        csv_row = {k: float(v) for k, v in by_time[float(row["t (s)"])].items() if v != ""}
         assert row["width (mm)"] == format_value(csv_row["contact_width"] * 1e3)
         assert row["max pressure (Pa)"] == format_value(csv_row["contact_pressure_max"])
         assert row["force (N/m)"] == format_value(csv_row["contact_force"])
