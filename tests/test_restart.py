@@ -60,6 +60,8 @@ def assert_same_table(reference, restarted, adaptive):
         assert [v == "" for v in a] == [v == "" for v in b], column  # blank: not applicable (error_estimate)
         a = np.array([float(v) for v in a if v != ""])
         b = np.array([float(v) for v in b if v != ""])
+        if a.size == 0:
+            continue
         scale = np.abs(a) if exact else np.full_like(a, np.max(np.abs(a)))
         tolerance = (1e-12 if exact else 1e-10) * scale
         assert np.all(np.abs(a - b) <= tolerance), (column, a, b)
