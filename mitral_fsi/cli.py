@@ -38,6 +38,16 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _forget_solver_options() -> None:
+    """A run refused after its solver was built (a --restart that does not fit) never used the solver's PETSc
+    options; PETSc would list them as "unused" at exit, which reads like a second error."""
+    if "petsc4py.PETSc" in sys.modules:
+        options = sys.modules["petsc4py.PETSc"].Options()
+        for key in options.getAll():
+            if key.startswith("mitral_fsi_"):
+                options.delValue(key)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     # The MPI library must be loaded before dolfinx/petsc4py (the MPICH wheel): import it first, always.
@@ -50,6 +60,7 @@ def main(argv: list[str] | None = None) -> int:
     def fail(code: int, message: str) -> int:
         if comm.rank == 0:
             print(f"mitral-fsi: error: {message}", file=sys.stderr, flush=True)
+        _forget_solver_options()
         return code
 
     if args.command == "report":

@@ -101,3 +101,4 @@ def central_difference_of_residual(snes, x, dx, h: float = 1e-3):
     Fp.scale(1.0 / (2 * h))
     snes.computeFunction(x, F)
     return F, Fp
+

@@ -109,3 +109,21 @@ def test_sigkill_leaves_a_complete_csv_and_a_readable_xdmf_series(ranks, tmp_pat
                 assert np.all(np.isfinite(data)), dataset
         written = [float(t.get("Value")) for t in root.iter("Time")]
         assert written and max(written) <= float(table[-1]["time"]) + 1e-12
+
+
+def test_a_restart_on_two_ranks_refuses_a_changed_scene_and_another_rank_count(tmp_path):
+    """The refusals through the real command on 2 ranks: exit 2 with the differing key, or with the rank count
+    the checkpoint needs; nothing else on stderr (no PETSc 'unused option' listing)."""
+    run = tmp_path / "run"
+    short = ["--set", "time.end=0.04", "--set", "output.checkpoint_every=1", "--output", str(run)]
+    subprocess.run(command(2, *short), check=True, capture_output=True, cwd=ROOT)
+    changed = subprocess.run(command(2, "--restart", str(run), "--set", "solid.materials.0.youngs_modulus=1e6"),
+                             capture_output=True, text=True, cwd=ROOT)
+    assert changed.returncode == 2
+    assert changed.stderr.strip() == ("mitral-fsi: error: --restart: the scene differs from the checkpoint's in "
+                                      "solid.materials[0].youngs_modulus; only output.checkpoint_every, "
+                                      "output.directory, time.end, time.max_wall may change on a restart")
+    ranks = subprocess.run(command(3, "--restart", str(run)), capture_output=True, text=True, cwd=ROOT)
+    assert ranks.returncode == 2
+    assert "was written on 2 rank(s); restart it on 2 (mpiexec -n 2), not 3" in ranks.stderr
+    assert len(ranks.stderr.strip().splitlines()) == 1, ranks.stderr
