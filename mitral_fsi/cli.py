@@ -98,15 +98,15 @@ def main(argv: list[str] | None = None) -> int:
             if not Path(args.restart).is_dir():
                 raise ConfigError("--restart", f"{args.restart!r} is not a results folder")
             output = args.restart
-        simulation = Simulation(scene, comm, output, verbose=args.verbose)
-        try:
-            simulation.run(restart=bool(args.restart))
-        except SimulationError as err:
-            return fail(EXIT_SOLVE_FAILED, f"stopped ({err.reason}): {err}")
-        except RunInterrupted as err:
-            if comm.rank == 0:
-                print(f"mitral-fsi: {err}", file=sys.stderr, flush=True)
-            return EXIT_INTERRUPTED
+        with Simulation(scene, comm, output, verbose=args.verbose) as simulation:
+            try:
+                simulation.run(restart=bool(args.restart))
+            except SimulationError as err:
+                return fail(EXIT_SOLVE_FAILED, f"stopped ({err.reason}): {err}")
+            except RunInterrupted as err:
+                if comm.rank == 0:
+                    print(f"mitral-fsi: {err}", file=sys.stderr, flush=True)
+                return EXIT_INTERRUPTED
         if comm.rank == 0:
             if scene.output.report:
                 from .report import DEFAULT_TIMES, write_figures, write_report

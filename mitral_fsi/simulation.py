@@ -180,6 +180,23 @@ class Simulation:
         self.records: list[StepRecord] = []
         self.checkpoints = CheckpointStore(self.output_dir, comm)
 
+    def close(self) -> None:
+        """Frees the solver's PETSc objects (collective); the simulation cannot solve afterwards. For programs
+        that build many simulations in one process (``with Simulation(...) as simulation:``)."""
+        import gc
+
+        from petsc4py import PETSc
+        self.solver.close()
+        gc.collect()  # the forms, spaces and meshes the SNES callbacks held, now unreachable cycles
+        PETSc.garbage_cleanup(self.comm)  # parallel PETSc objects whose destruction was deferred
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
     # ---------------------------------------------------------------------------------------------------
     def summary(self) -> str:
         lines = [f"scene {self.scene.name}: {self.scene.description}".rstrip(": "),

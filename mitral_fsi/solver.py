@@ -116,6 +116,13 @@ class NonlinearSolver:
         self._coefficient: float | None = None
         self._wrap_assembly()
 
+    def close(self) -> None:
+        """Destroys the SNES (collective). Its Python callbacks refer back to this solver and to DOLFINx's
+        problem through PETSc, where Python's collector cannot see them, so without this a solver, its forms and
+        meshes (and their MPI communicators) live until the process ends: measured, 25 mitral Simulations in
+        one 2-rank process exhaust MPICH's 2048 communicators."""
+        self.snes.destroy()
+
     def block_offsets(self) -> list[int]:
         """Where each unknown's owned dofs start in this rank's part of the monolithic vector and matrix rows
         (kind="mpi": every rank stacks the owned dofs of unknown 0, then 1, ...; ghosts are not in the system)."""

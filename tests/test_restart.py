@@ -70,7 +70,8 @@ def assert_same_table(reference, restarted, adaptive):
 @pytest.fixture(scope="module", params=SCHEMES)
 def uninterrupted(request, tmp_path_factory):
     directory = COMM.bcast(str(tmp_path_factory.mktemp(request.param)) if COMM.rank == 0 else None)
-    Simulation(scene(scheme=request.param), COMM, directory, quiet=True).run()
+    with Simulation(scene(scheme=request.param), COMM, directory, quiet=True) as simulation:
+        simulation.run()
     return request.param, directory
 
 
@@ -88,17 +89,17 @@ def test_a_run_stopped_after_k_steps_and_restarted_equals_the_uninterrupted_run(
     CUT = next(int(r["step"]) for r in steps if float(r["contact_force"]) > 0.0)
     assert CUT < len(steps) - 1
     cut = shared_tmp / "cut"
-    first = Simulation(scene(scheme=scheme), COMM, cut, quiet=True)
-    interrupt_after(monkeypatch, first, CUT)
-    with pytest.raises(RunInterrupted, match=f"SIGTERM; checkpoint .*step-{CUT:06d}; continue with --restart"):
-        first.run()
+    with Simulation(scene(scheme=scheme), COMM, cut, quiet=True) as first:
+        interrupt_after(monkeypatch, first, CUT)
+        with pytest.raises(RunInterrupted, match=f"SIGTERM; checkpoint .*step-{CUT:06d}; continue with --restart"):
+            first.run()
     status = json.loads((cut / "status.json").read_text())
     assert (status["status"], status["reason"], status["step"]) == ("interrupted", "signal", CUT)
     assert len(read_csv(cut / "quantities.csv")) == CUT
     monkeypatch.undo()
 
-    second = Simulation(scene(scheme=scheme), COMM, cut, quiet=True)
-    second.run(restart=True)
+    with Simulation(scene(scheme=scheme), COMM, cut, quiet=True) as second:
+        second.run(restart=True)
     assert [r.step for r in second.records] == list(range(CUT + 1, CUT + 1 + len(second.records)))
     rows = read_csv(cut / "quantities.csv")
     assert_same_table(read_csv(f"{reference}/quantities.csv"), rows, scheme == "adaptive")
@@ -118,24 +119,24 @@ def test_a_finished_run_continues_past_its_end(uninterrupted, shared_tmp):
     if scheme != "bdf2":
         pytest.skip("a fixed dt makes t = 0.1 s a step of both runs (adaptive steps land on end)")
     short = shared_tmp / "short"
-    Simulation(scene("time.end=0.1", "output.checkpoint_every=1000"), COMM, short, quiet=True).run()
-    Simulation(scene(), COMM, short, quiet=True).run(restart=True)
+    with Simulation(scene("time.end=0.1", "output.checkpoint_every=1000"), COMM, short, quiet=True) as first:
+        first.run()
+    with Simulation(scene(), COMM, short, quiet=True) as second:
+        second.run(restart=True)
     assert_same_table(read_csv(f"{reference}/quantities.csv"), read_csv(short / "quantities.csv"), False)
 
 
-@pytest.mark.serial  # on 2 ranks: tests/test_interrupts.py (the real command); see the note below
 def test_a_restart_refuses_a_changed_scene_or_a_missing_checkpoint(uninterrupted, shared_tmp):
-    """In-process on one rank. Measured: in the 2-rank pass of the whole suite (and only there: not with this
-    file alone, not with the mitral tests before it, not through `mpiexec -n 2 mitral-fsi`), rank 1 exits with
-    status 15 inside this test without a Python traceback; the same refusals through the command on 2 ranks
-    are tested in tests/test_interrupts.py. Open: the cause."""
     scheme, reference = uninterrupted
     if scheme != "bdf2":
         pytest.skip("one scheme is enough")
     short = shared_tmp / "short"
-    Simulation(scene("time.end=0.04", "output.checkpoint_every=1"), COMM, short, quiet=True).run()
+    with Simulation(scene("time.end=0.04", "output.checkpoint_every=1"), COMM, short, quiet=True) as first:
+        first.run()
     with pytest.raises(ConfigError, match=r"--restart: the scene differs from the checkpoint's in solid\.materials"
                                           r"\[0\]\.youngs_modulus"):
-        Simulation(scene("solid.materials.0.youngs_modulus=1e6"), COMM, short, quiet=True).run(restart=True)
+        with Simulation(scene("solid.materials.0.youngs_modulus=1e6"), COMM, short, quiet=True) as changed:
+            changed.run(restart=True)
     with pytest.raises(ConfigError, match="--restart: no checkpoint in"):
-        Simulation(scene(), COMM, shared_tmp / "empty", quiet=True).run(restart=True)
+        with Simulation(scene(), COMM, shared_tmp / "empty", quiet=True) as empty:
+            empty.run(restart=True)
