@@ -42,6 +42,14 @@ class StepFailure(RuntimeError):
         self.reason = reason
 
 
+def _above_dt_min(dt: float, dt_min: float, t: float, why: str) -> float:
+    """``dt``, or StepFailure (``step_below_dt_min``) when it is below time.dt_min."""
+    if dt < dt_min:
+        raise StepFailure(f"at t = {t:.6g} s the step size {dt:.3g} s fell below time.dt_min = {dt_min:g} s ({why})",
+                          "step_below_dt_min")
+    return dt
+
+
 class _Stateful:
     """The controller's counters and memory as plain data (a checkpoint's ``controller`` entry)."""
 
@@ -96,10 +104,7 @@ class FixedSteps(_Stateful):
         if self.retries > self.config.max_retries:
             raise StepFailure(f"step to t = {t + step.dt:.6g} s did not converge after {self.config.max_retries} "
                               f"halvings of dt: {why}", "newton_divergence")
-        if step.dt / 2.0 < self.config.dt_min:
-            raise StepFailure(f"at t = {t:.6g} s the step size {step.dt / 2.0:.3g} s fell below time.dt_min = "
-                              f"{self.config.dt_min:g} s ({why})", "step_below_dt_min")
-        return Step(step.dt / 2.0, None)
+        return Step(_above_dt_min(step.dt / 2.0, self.config.dt_min, t, why), None)
 
     def after_solve(self, step: Step, errors: dict[int, float] | None = None) -> tuple[bool, Step]:
         self.retries = 0
@@ -127,10 +132,7 @@ class AdaptiveSteps(_Stateful):
 
     def _bounded(self, dt: float, t: float, why: str) -> float:
         dt = min(dt, self.config.dt_max) if self.config.dt_max else dt
-        if dt < self.config.dt_min:
-            raise StepFailure(f"at t = {t:.6g} s the step size {dt:.3g} s fell below time.dt_min = "
-                              f"{self.config.dt_min:g} s ({why})", "step_below_dt_min")
-        return dt
+        return _above_dt_min(dt, self.config.dt_min, t, why)
 
     def after_failure(self, step: Step, t: float, why: str) -> Step:
         """Newton did not converge: a quarter of the step, the order kept unless it fails again."""
