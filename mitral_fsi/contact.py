@@ -4,6 +4,7 @@ Lagrangian, consistent Newton Jacobian, any rank count.
 Modules: contact_search.py (the geometric search, pure numpy), contact.py (ContactPair: the discrete contact
 operator, residual, augmented-Lagrangian updates), contact_jacobian.py (its consistent Jacobian's non-local
 part), contact_weighted_gap.py (the weighted-gap pressure of ``contact.discretization: weighted_gap``),
+contact_mortar.py (its master side, integrated segment to segment),
 contact_multiplier.py (those pressures as unknowns: ``contact.method: semismooth_newton``), contact_outputs.py
 (quantities, profiles), contact_system.py (Contact: the solver contributor, AL passes around Newton, the physics
 interface).
@@ -43,6 +44,9 @@ For every (slave, master) pair of ``scene.contact`` (``discretization: node_to_s
   on the solid mesh and added, with the master terms, to the solid block of the monolithic kind="mpi"
   system: ``attach`` maps the solid's global dof numbers to the system's (DOLFINx stacks each rank's owned
   dofs block after block; the map is gathered onto every rank).
+* Weighted gap: the same slave term with the P1 vertex pressure p_h, and the master loaded segment to segment,
+  R_M = int_S p_h nn M_c(eta(x)) |dx| (contact_mortar.py) instead of -N^T f_S: it passes the contact patch
+  test on an elastic master, which node-to-segment does not.
 * Limits: one-pass node-to-segment, so master nodes are not kept out of the slave (mesh the slave at least as
   finely as the master); frictionless; P1 or P2 (not P3); the master is a polyline, not the quadratic edge.
 
@@ -60,6 +64,7 @@ import dolfinx.fem.petsc as fpetsc
 from petsc4py import PETSc
 
 from .contact_jacobian import PairJacobian
+from .contact_mortar import MortarMaster
 from .contact_multiplier import ContactMultiplier
 from .contact_outputs import PairOutputs
 from .contact_search import I2 as _I2, ROT as _ROT, polyline_tables, search
@@ -144,12 +149,13 @@ class ContactPair(PairJacobian, PairOutputs):
                     else {"quadrature_rule": "GLL", "quadrature_degree": 3})
         self.ds = ufl.Measure("ds", domain=msh, subdomain_data=domain.facet_tags, metadata=metadata)
         dS = self.ds(domain.facet_ids[pair.slave])
-        self.weighted = None
+        self.weighted = self.mortar = None
         carriers = (("u", u), ("xp", self.xp), ("nn", self.nn))
         if getattr(config, "discretization", "node_to_segment") == "weighted_gap":
             # the pressure: a P1 field of vertex values from the weighted gaps (contact_weighted_gap.py)
             self.weighted = WeightedGap(self, dS)
             self.lam, self.pressure = self.weighted.lam, self.weighted.p
+            self.mortar = MortarMaster(self, self.weighted.Q)  # the master loaded segment to segment
             carriers = (("u", u), ("nn", self.nn))  # p_h is held: the slave form has no xp in it
         self.multiplier = None
         if config.method == "semismooth_newton":  # the vertex pressures are unknowns (contact_multiplier.py)
@@ -241,6 +247,7 @@ class ContactPair(PairJacobian, PairOutputs):
             self.xp.x.scatter_forward()
             self.nn.x.scatter_forward()
             self.weighted.update()
+            self.mortar.update(xdef, segx)
 
     def step_factor(self, du, depth: float) -> float:
         """The largest factor a <= 1 of the Newton increment ``du`` ((n, bs) nodal values on V, owned and ghost)
@@ -289,8 +296,19 @@ class ContactPair(PairJacobian, PairOutputs):
                     np.asarray(block).ravel(), addv=PETSc.InsertMode.ADD)
 
     def reaction(self):
-        """R_M = -N^T f_S, to be added to the residual (rows of Dirichlet dofs excluded by the caller)."""
+        """The master's reaction, to be added to the residual (rows of Dirichlet dofs excluded by the caller):
+        R_M = -N^T f_S (node-to-segment) or R_M = M_lam p (weighted gap, segment to segment); also assembles the
+        slave vector f_S."""
         self._slave_vector()
+        if self.mortar is not None:
+            if getattr(self, "_M_lam", None) is not None:
+                self._M_lam.destroy()
+            self._M_lam = M = self.mortar.load_matrix()
+            p = M.createVecRight()
+            p.setArray(self.pressure.x.array[:self.mortar.q_sizes[0]])
+            M.mult(p, self._react)
+            p.destroy()
+            return self._react
         if self._N is not None:
             self._N.destroy()
         N = self._new_matrix(2)

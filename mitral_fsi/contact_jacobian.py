@@ -80,31 +80,47 @@ class PairJacobian:
         return G
 
     def jacobian_extra(self):
-        """The non-local part of the consistent Jacobian: C - N^T (J_cu + C) + G (C = J_xp P + J_nn Q)."""
+        """The non-local part of the consistent Jacobian. Node-to-segment: C - N^T (J_cu + C) + G
+        (C = J_xp P + J_nn Q); weighted gap: ``_mortar_jacobian``."""
         for name, M in self._mats.items():
             M.zeroEntries()
             fpetsc.assemble_matrix(M, self._forms[name])
             M.assemble()
         P, Q = self._PQ()
-        CQ = self._mats["nn"].matMult(Q)
-        if self.multiplier is not None:  # the pressure is an unknown: f_S depends on u through u and nn only
-            C = CQ.copy()
-        elif self.weighted is None:
-            C = self._mats["xp"].matMult(P)
-        else:  # through the vertex pressures p_j(u)
-            C = self.weighted.jacobian(P, Q)
-        if self.multiplier is None:
-            C.axpy(1.0, CQ, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
+        C = self._mats["nn"].matMult(Q)
+        if self.mortar is not None:
+            return self._mortar_jacobian(P, Q, C)
+        XP = self._mats["xp"].matMult(P)
+        C.axpy(1.0, XP, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
         self.reaction()  # f_S and N at the current point
-        if self.multiplier is not None:
-            self.multiplier_blocks = self.multiplier.jacobian_blocks(P, Q, self._N, self.own_slave_term)
         T = self._mats["u"].copy()
         T.axpy(1.0, C, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
         NT = self._N.transposeMatMult(T)
         C.axpy(-1.0, NT, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
         G = self._G()
         C.axpy(1.0, G, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
-        for M in (P, Q, CQ, T, NT, G):
+        for M in (P, Q, XP, T, NT, G):
             M.destroy()
         return C
 
+    def _mortar_jacobian(self, P, Q, C):
+        """Weighted gap, the master loaded segment to segment (R_M = M_lam p, contact_mortar.py): slave rows
+        J_nn Q (C, given), master rows the geometric derivative with p held, and, in the augmented Lagrangian,
+        the vertex pressures' own derivative on both: (M_lam - B) dp/du (f_S = -B p). Semismooth Newton: p is
+        the multiplier, whose blocks (``multiplier_blocks``) are the multiplier's to add."""
+        self.reaction()  # f_S and M_lam at the current point
+        K = self.mortar.geometric(self.pressure.x.array, Q)
+        C.axpy(1.0, K, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
+        if self.multiplier is not None:
+            self.multiplier_blocks = self.multiplier.jacobian_blocks(P, Q, self._M_lam, self.own_slave_term)
+        else:
+            dp = self.weighted.pressure_derivative(P, Q)
+            T = self._M_lam.copy()
+            T.axpy(-1.0, self.weighted.slave_coupling(), structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
+            TD = T.matMult(dp)
+            C.axpy(1.0, TD, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
+            for M in (dp, T, TD):
+                M.destroy()
+        for M in (P, Q, K):
+            M.destroy()
+        return C

@@ -10,8 +10,8 @@ pair's penalty scale, used here only to weigh gap against pressure in the comple
 Active (D_j lam_j - c G_j > 0): the row is c G_j = 0, the weighted gap closes exactly, whatever c; inactive:
 lam_j = 0. Its semismooth Newton derivative: active rows c dG_j/du, inactive rows D_j on the diagonal. The solid
 sees lam through the slave term f_S = -int lam_h nn . v |F t0| dS0 (UFL, in the solid residual: DOLFINx
-differentiates it with respect to u and lam) and the master reaction -N^T f_S (mitral_fsi/contact.py), whose
-derivative with respect to lam, N^T B (f_S = -B lam), is added here. Non-slave dofs of the P1 space are
+differentiates it with respect to u and lam) and the master load R_M = M lam integrated segment to segment
+(contact_mortar.py), whose derivative with respect to lam, M, is added here. Non-slave dofs of the P1 space are
 Dirichlet zeros. The multiplier block's own form is a zero mass term, so DOLFINx allocates its diagonal.
 """
 from __future__ import annotations
@@ -53,9 +53,10 @@ class ContactMultiplier:
         D, lam = w.D[vx], self.lam.x.array[vx]
         return vx, np.where(w.active()[own], self.pair.eps * D * w.gap[own], D * lam)
 
-    def jacobian_blocks(self, P, Q, N, own_slave_term: bool = False):
+    def jacobian_blocks(self, P, Q, master_load, own_slave_term: bool = False):
         """(lam-u rows: c dG on active rows, as a new matrix; the lam-lam diagonal (local owned vertex, value);
-        the u-lam block of the master reaction, N^T B, a new matrix)."""
+        the u-lam block, a new matrix: the master's load per unit vertex pressure ``master_load``, R_M = M lam,
+        contact_mortar.py)."""
         w = self.weighted
         dG = w.gap_derivative(P, Q)
         scale = np.zeros(len(self.lam.x.array))
@@ -65,12 +66,11 @@ class ContactMultiplier:
         w.scale_rows(dG, scale)
         inactive = own & ~active
         diagonal = (w.vertices[inactive], w.D[w.vertices[inactive]])
-        # R_M = -N^T f_S and f_S = -B lam: d R_M / d lam = N^T B; with ``own_slave_term`` (coupled scenes: f_S is
-        # assembled by the contact and added to the solid block, so DOLFINx does not differentiate it) also -B
-        B = w.slave_coupling()
-        master = N.transposeMatMult(B)
+        # d R_M / d lam = M; with ``own_slave_term`` (coupled scenes: f_S = -B lam is assembled by the contact and
+        # added to the solid block, so DOLFINx does not differentiate it) also -B
+        master = master_load.copy()
         if own_slave_term:
-            master.axpy(-1.0, B, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
+            master.axpy(-1.0, w.slave_coupling(), structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
         return dG, diagonal, master
 
     # -- the system: where the block sits, its entries ---------------------------------------------------------

@@ -13,11 +13,11 @@ The integrals use the pair's slave measure (P1: Gauss; P2: nodal GLL quadrature,
 
 Linearization: f_S depends on u (a) through p_h with the p_j held (UFL: derivative of the slave form with
 respect to u and nn, as for node-to-segment) and (b) through the p_j:
-    d f_S = B diag(eps H_j / D_j) dG,   B_ij = int phi_j nn . v_i |F t0|,  dG = G_u + G_xp P + G_nn Q,
+    d f_S = -B dp,  dp = -diag(eps H_j / D_j) dG,   B_ij = int phi_j nn . v_i |F t0|,  dG = G_u + G_xp P + G_nn Q,
 H_j = 1 where lam_j - eps g_j > 0; G_* the derivatives of int phi_j g dS0 with respect to u, xp, nn, and
-P = dxp/du, Q = dnn/du the search's derivatives (contact.ContactPair._PQ). The master reaction and its
-derivative are those of node-to-segment (-N^T f_S at every slave node). The multiplier lam_j (augmented
-Lagrangian) is a P1 function: Uzawa sets lam_j <- p_j.
+P = dxp/du, Q = dnn/du the search's derivatives (contact.ContactPair._PQ). The master is loaded segment to
+segment by the same p_h (contact_mortar.py). The multiplier lam_j (augmented Lagrangian) is a P1 function:
+Uzawa sets lam_j <- p_j.
 """
 from __future__ import annotations
 
@@ -104,17 +104,15 @@ class WeightedGap:
         """Per local slave vertex (``vertices``): lam_j - eps g_j > 0."""
         return self.raw > 0.0
 
-    def jacobian(self, P, Q):
-        """B diag(eps H / D) (G_u + G_xp P + G_nn Q): the derivative of f_S through the vertex pressures."""
-        B = self.slave_coupling()
+    def pressure_derivative(self, P, Q):
+        """dp/du = -diag(eps H / D) (G_u + G_xp P + G_nn Q) (rows: Q, columns: V; a new matrix): the derivative
+        of the vertex pressures p_j = max(0, lam_j - eps G_j / D_j) of the augmented Lagrangian."""
         dG = self.gap_derivative(P, Q)
         scale = np.zeros(len(self.lam.x.array))
         active = self.active()
-        scale[self.vertices[active]] = self.pair.eps / self.D[self.vertices[active]]
+        scale[self.vertices[active]] = -self.pair.eps / self.D[self.vertices[active]]
         self.scale_rows(dG, scale)
-        K = B.matMult(dG)
-        dG.destroy()
-        return K
+        return dG
 
     def nodal_pressure(self, nodes):
         """p_h (>= 0) at the displacement space's nodes ``nodes`` (P2: the mid-edge value is the mean of the

@@ -180,10 +180,11 @@ def system_jacobian_errors(sim, seed: int, amplitudes) -> list[tuple[float, floa
     return out
 
 
-def contact_jacobian_errors(sim, seed: int, amplitude: float):
+def contact_jacobian_errors(sim, seed: int, amplitude: float, held=None):
     """The contact Jacobian against central differences of the residual at the simulation's current state, along a
-    random direction of largest entry ``amplitude`` (Dirichlet dofs held): (|J dx - FD|, |(J - E) dx - FD|, |FD|)
-    with E the contact's non-local terms, so the second shows whether those terms matter."""
+    random direction of largest entry ``amplitude`` (Dirichlet dofs held, and the owned dofs where ``held`` is
+    true): (|J dx - FD|, |(J - E) dx - FD|, |FD|) with E the contact's non-local terms, so the second shows
+    whether those terms matter."""
     import numpy as np
     from petsc4py import PETSc
 
@@ -194,6 +195,8 @@ def contact_jacobian_errors(sim, seed: int, amplitude: float):
     dx = x.duplicate()
     dx.setArray(rng.standard_normal(dx.getLocalSize()))
     dx.pointwiseMult(dx, mask)
+    if held is not None:
+        dx.getArray()[np.asarray(held, dtype=bool)] = 0.0
     dx.scale(amplitude / dx.norm(PETSc.NormType.INFINITY))
     _, fd = central_difference_of_residual(snes, x, dx)
     J = problem.A

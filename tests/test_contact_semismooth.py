@@ -2,7 +2,9 @@
 issue 13): the weighted-gap vertex pressures are unknowns of the blocked system, with the complementarity
 condition D_j lam_j = max(0, D_j lam_j - c G_j) as their equations.
 
-Checked: the patch test on a rigid master (uniform pressure to 1e-8, exact, in one Newton solve, P1 and P2);
+Checked: the patch test on a rigid and on an elastic master (uniform pressure to 1e-8, exact, in one Newton
+solve, P1 and P2; the master is loaded segment to segment, contact_mortar.py); Hertz's p0 and b converging to
+within 1 % over three mesh levels;
 the solution does not depend on c (the penalty scale only weighs gap against pressure in the complementarity
 function): Hertz with penalty 1 and 100 agree to 1e-8 and the weighted gaps close; the Jacobian of the whole
 blocked system, multiplier block included, against central differences; Hertz against the analytic solution;
@@ -16,19 +18,25 @@ import pytest
 from mpi4py import MPI
 
 from conftest import run_scene, system_jacobian_errors
-from test_contact import E1, E_BLOCK, NU1, NU_BLOCK, PLANE, R1, e_star, hertz_errors
+from test_contact_weighted_gap import elastic_blocks_pressure
+from test_contact import (E1, E_BLOCK, E_LOWER, NU1, NU_BLOCK, NU_LOWER, PLANE, R1, R2, SMALL_LOAD, TWO, e_star,
+                          hertz_errors)
 
 SSN = ["contact.method=semismooth_newton", "contact.discretization=weighted_gap"]
 RIGID = "solid.boundary_conditions.1.boundaries=[bottom, contact_lower, free_lower]"
 
 
 @pytest.mark.parametrize("degree", [1, 2])
-def test_patch_test_on_a_rigid_master_in_one_newton_solve(degree):
-    sim = run_scene("contact_patch_test", SSN + [RIGID, f"solid.displacement_degree={degree}"])
+@pytest.mark.parametrize("master", ["rigid", "elastic"])
+def test_patch_test_in_one_newton_solve(master, degree):
+    """Non-matching meshes (7 and 10 cells across): the uniform pressure of the homogeneous state to 1e-8 in at
+    most 3 Newton iterations, on a clamped and on an elastic master (loaded segment to segment)."""
+    sim = run_scene("contact_patch_test", SSN + ([RIGID] if master == "rigid" else []) + [f"solid.displacement_degree={degree}"])
     prof = sim.contact.pairs[0].face_profile()   # s, x, y, p, g, far
     assert not prof[:, 5].any()
     p = prof[:, 3]
-    exact = 1.0e6 * 0.99 * (1.0 - 0.99**2) / 2.0   # F = diag(1, 0.99): E F_yy (1 - F_yy^2) / 2
+    # rigid: F = diag(1, 0.99), E F_yy (1 - F_yy^2) / 2
+    exact = 1.0e6 * 0.99 * (1.0 - 0.99**2) / 2.0 if master == "rigid" else elastic_blocks_pressure()
     assert np.max(np.abs(p - exact)) < 1e-8 * exact, (p, exact)
     record = sim.records[-1]
     assert sim.contact.al_iterations == 0 and record.newton_iterations <= 3, record
@@ -54,7 +62,8 @@ def test_the_solution_does_not_depend_on_the_penalty_scale():
 
 
 def test_hertz_with_the_multiplier_block():
-    """Measured (P1, b/R = 0.11): b -1.0 %, p0 -1.5 %, profile 2.4 %, in 11 Newton iterations and one solve."""
+    """Measured (P1, b/R = 0.11): b -0.87 %, p0 -1.5 %, profile 2.3 %, in 11 Newton iterations and one solve (the
+    ~1.5 % floor of p0 at this load is the St. Venant-Kirchhoff bodies' geometric nonlinearity, test_contact.py)."""
     sim = run_scene(PLANE, SSN)
     err = hertz_errors(sim, R1, e_star((E1, NU1), (E_BLOCK, NU_BLOCK)))
     assert abs(err["b"]) < 0.02 and abs(err["p0"]) < 0.02 and err["profile"] < 0.03, err
@@ -70,6 +79,24 @@ def test_jacobian_of_the_blocked_system_is_its_derivative():
     assert counts.min() > 0, counts
     for (err, fd), block in zip(system_jacobian_errors(sim, seed=3, amplitudes=(1e-4, 1.0)), ("u", "lam")):
         assert err < 1e-6 * fd, (block, err, fd)
+
+
+@pytest.mark.serial
+@pytest.mark.parametrize("scene", [PLANE, TWO])
+def test_hertz_p0_and_b_converge_over_three_mesh_levels(scene):
+    """The small load of test_contact.py (b/R = 0.014 / 0.017, where the geometric nonlinearity is below the mesh
+    noise) at h = 0.0064, 0.0032, 0.0016 (b/h = 2.2, 4.4, 8.8). Measured, p0 / b error %: cylinder-plane +31.7 /
+    -8.7, +2.5 / -3.6, -0.41 / -0.60 (h = 0.0008: +0.18 / -0.66); two cylinders +22.0 / -3.8, +4.2 / -3.2,
+    -0.14 / -0.60 (+0.25 / +0.05). The P1 pressure needs about twice node-to-segment's resolution of the zone
+    for 1 %: a vertex whose support straddles the zone's edge carries the zone's weighted gap."""
+    R = R1 if scene == PLANE else 1.0 / (1.0 / R1 + 1.0 / R2)
+    Es = e_star((E1, NU1), (E_BLOCK, NU_BLOCK) if scene == PLANE else (E_LOWER, NU_LOWER))
+    small = [SMALL_LOAD[0], "mesh.parameters.size_contact=0.0128", "mesh.parameters.size_far=0.3",
+             "mesh.parameters.refine_radius=0.05"]
+    errors = [hertz_errors(run_scene(scene, SSN + small + [f"mesh.refinement={level}"]), R, Es) for level in (1, 2, 3)]
+    p0, b = [abs(e["p0"]) for e in errors], [abs(e["b"]) for e in errors]
+    assert np.all(np.diff(p0) < 0) and np.all(np.diff(b) < 0), errors
+    assert p0[-1] < 0.01 and b[-1] < 0.01 and errors[-1]["profile"] < 0.05, errors
 
 
 @pytest.mark.serial
