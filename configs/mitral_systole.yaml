@@ -1,20 +1,24 @@
 # The seed model (Espino, Shepherd & Hukins): the 2D mitral valve closed in systole, monolithic ALE FSI.
 # Parameters: the paper's Table 1 and section 2.3. Geometry: meshes/mitral_2d.py (adult anatomy, sources there),
 # with the coaptation zones below. Leaflet-leaflet contact (the paper's contact boundaries) is inside the
-# monolithic FSI system: frictionless node-to-segment on the P2 displacement (mitral_fsi/contact.py), augmented
-# Lagrangian. Measured at refinement 0 and dt = 0.005 s (14107 dofs, 1651 triangles, 60 steps, 1 core): t = 0.3 s in 60 s, no
-# retry, 8.8 Newton iterations and 0.95 s per step; 46 s on 2 ranks, the same numbers to ~1e-11 (2.5e-8 on
-# the smallest nonzero contact pressure, at the zone's edge). The leaflets touch from t = 0.1 s (seed: contact pressure
-# from 0.1 s); at 0.3 s the contact zone is 2.7-4.9 mm above the tips, 2.35 mm wide, force 46 N/m, mean pressure
-# 19.6 kPa (largest facet mean 25.2 kPa, nodal max 32.4 kPa; seed max 17.4 kPa), and beneath it, towards the tips, the faces stay up to 56 um
-# apart (seed: "the small gap (75 um) ... beneath the main contact zone"); penetration < 1e-10 m.
+# monolithic FSI system and inside its Newton solve: frictionless, weighted gap with a P1 pressure on the P2
+# displacement, the master loaded segment to segment, semismooth Newton (mitral_fsi/contact.py and the contact
+# block below). Measured at refinement 0 and dt = 0.005 s with the augmented-Lagrangian node-to-segment contact
+# (14107 dofs, 1651 triangles, 60 steps, 1 core): t = 0.3 s in 60 s, 8.8 Newton iterations a step; with this
+# contact (14527 dofs: + 420, the P1 pressure space of the leaflets, zero off the slave face) in 36 s, 3.4
+# iterations a step (a fresh LU every iteration). 1 and 2 ranks give the same numbers to ~1e-8. The leaflets touch from t = 0.1 s (seed: contact pressure from 0.1 s); at
+# 0.3 s the contact zone is 2.7-4.9 mm above the tips, 2.33 mm wide, force 46.0 N/m, mean pressure 19.8 kPa
+# (largest facet mean 25.2 kPa, nodal max 25.3 kPa; seed max 17.4 kPa; node-to-segment's nodal max, 32.4 kPa,
+# alternated between P2 vertex and mid-edge nodes), and beneath it, towards the tips, the faces stay up to 56 um
+# apart (seed: "the small gap (75 um) ... beneath the main contact zone"); the weighted gaps are closed where
+# the pressure is positive, the deepest nodal penetration is 1.9e-7 m (a P2 mid-edge node).
 # At t = 0.3 s: von Mises max 448 kPa, sigma_x max 542 kPa, sigma_y max 366 kPa, eps_x max 0.158, eps_y max
 # 0.119, speed max 2.10 m/s (seed, Tables 3-4: 521, 583, 359 kPa, 0.194, 0.126, 2.39 m/s); at 0.2 s von Mises
 # 324 kPa, eps_y 0.098 (seed 314 kPa, 0.099). The peaks sit at the clamped corners and grow with refinement
 # (von Mises 448 / 618 / 788 kPa at refinements 0 / 1 / 2: 14107 / 39450 / 133853 dofs, 60 / 195 / 974 s);
-# the contact zone, force and mean pressure do not (refinement 1 / 2: 2.70 / 2.68-4.90 mm, 46.2 / 46.2 N/m,
-# 19.5 / 19.4 kPa, gap beneath 54 / 54 um; facet peak 24.8 / 24.8 kPa, where the nodal max, 25.4 kPa on both,
-# no longer alternates between vertex and mid-edge nodes). dt = 0.0025 s changes none of these
+# the contact zone, force and pressure do not (this contact at dt 0.02 s, refinements 0 / 1 / 2: width 2.33 /
+# 2.36 / 2.37 mm, force 46.0 / 46.2 / 46.1 N/m, mean 19.8 / 19.6 / 19.4 kPa, facet peak 25.2 / 24.9 / 24.8 kPa,
+# nodal max 25.3 / 25.5 / 25.0 kPa: -1.8 % from 1 to 2). dt = 0.0025 s changes none of these
 # beyond the third digit (benchmarks/mitral_systole.py).
 # Radial strain (band means, output.quantities below): along the leaflet a uniform membrane strain (bands
 # within 15%), in the ratio of the moduli between the leaflets (posterior / anterior 2.46-2.56), not rising
@@ -115,11 +119,17 @@ output:
   fields: [velocity, pressure, displacement, mesh_displacement, multipliers, von_mises, sigma_x, sigma_y, sigma_z,
            sigma_xy, eps_x, eps_y, eps_xy, speed, vorticity, cell_reynolds, contact_pressure]
 contact:
-  # slave: the posterior leaflet's face (the softer body, E = 2 MPa against 5 MPa; the two faces are meshed
-  # alike): one-pass node-to-segment keeps the slave's nodes out of the master, so the slave is the body whose
-  # nodes would otherwise sink deeper
+  # slave: the posterior leaflet's face (the softer body, E = 2 MPa against 5 MPa; the two faces are meshed alike)
   pairs:
     - {slave: contact_posterior, master: contact_anterior}
   search_radius: 5.0e-4         # m: 10x the 50 um void, half the leaflet thickness
-  method: augmented_lagrangian
-  penalty: 10.0                 # eps = 10 E_min / h: 3-4 Uzawa passes a step (penalty 1: 9-11, same pressures)
+  # The contact pressure is a P1 field of vertex unknowns in the Newton system (one solve per step): weighted
+  # gaps closed where active, the master loaded segment to segment (mitral_fsi/contact_multiplier.py,
+  # contact_weighted_gap.py, contact_mortar.py). Measured (refinement 0, dt 0.005 s, a fresh LU every
+  # iteration): 3.3 Newton iterations per step with contact, against 11.1 for the augmented-Lagrangian
+  # node-to-segment contact (method: augmented_lagrangian, discretization: node_to_segment, penalty: 10: still
+  # selectable), the same force to 0.1 %, and a smooth profile where node-to-segment's alternated between P2
+  # vertex and mid-edge nodes (nodal max 25.3 against 32.4 kPa).
+  method: semismooth_newton
+  discretization: weighted_gap
+  penalty: 10.0                 # c = 10 E_min / h weighs gap against pressure in the complementarity function only

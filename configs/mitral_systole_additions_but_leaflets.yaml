@@ -14,10 +14,11 @@
 # configs/mitral_systole_all_additions.yaml with the other three. Everything else (geometry, contact, ALE, time
 # stepping, outputs) is the seed's; its measured presets are not carried over. benchmarks/seed_variants.py runs
 # this scene beside the seed and each addition alone.
-# Measured (benchmarks/seed_variants.py, refinement 0, dt 0.02 s, 1 core): t = 0.3 s in 16 steps, 31 s (37 s on
-# 2 ranks, the same values to 8.5e-12). At 0.3 s against the seed's scene: von Mises max 263 kPa (-42 %), eps_y max
-# 0.095 (-20 %), mid-band radial strain -30 / -36 % (anterior / posterior), contact force 62.4 N/m (+36 %), width
-# 3.36 mm (+43 %), zone 2.8-5.9 mm above the tip, gap beneath it 54 um (-4.7 %), posterior bulge 0.34 mm (-69 %),
+# Measured (benchmarks/seed_variants.py, refinement 0, dt 0.02 s, 1 core): t = 0.3 s in 15 steps, 15 s (with the
+# augmented-Lagrangian node-to-segment contact: 16 steps, 31 s). At 0.3 s against the seed's scene: von Mises max
+# 263 kPa (-42 %), eps_y max 0.095 (-20 %), mid-band radial strain -30 / -36 % (anterior / posterior), contact
+# force 62.4 N/m (+36 %), width 3.37 mm (+45 %), zone 2.7-5.9 mm above the tip, gap beneath it 54 um (-4.9 %),
+# posterior bulge 0.34 mm (-69 %),
 # speed max 0.91 m/s (-57 %), backward flux behind the posterior leaflet x 3.9: the chordae make the stress,
 # contact and leaflet-shape changes, the waveforms the flow ones, the blood next to nothing.
 name: mitral_systole_additions_but_leaflets
@@ -105,11 +106,11 @@ output:
   fields: [velocity, pressure, displacement, mesh_displacement, multipliers, von_mises, sigma_x, sigma_y, sigma_z,
            sigma_xy, eps_x, eps_y, eps_xy, speed, vorticity, cell_reynolds, contact_pressure]
 contact:
-  # slave: the posterior leaflet's face (the softer body, E = 2 MPa against 5 MPa; the two faces are meshed
-  # alike): one-pass node-to-segment keeps the slave's nodes out of the master, so the slave is the body whose
-  # nodes would otherwise sink deeper
+  # the seed scene's contact (configs/mitral_systole.yaml): slave the posterior leaflet's face, weighted gap,
+  # semismooth Newton
   pairs:
     - {slave: contact_posterior, master: contact_anterior}
   search_radius: 5.0e-4         # m: 10x the 50 um void, half the leaflet thickness
-  method: augmented_lagrangian
-  penalty: 10.0                 # eps = 10 E_min / h: 3-4 Uzawa passes a step (penalty 1: 9-11, same pressures)
+  method: semismooth_newton
+  discretization: weighted_gap
+  penalty: 10.0                 # c = 10 E_min / h weighs gap against pressure in the complementarity function only

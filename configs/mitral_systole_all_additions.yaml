@@ -15,14 +15,15 @@
 # header): dt = 0.005 s and contact.newton_step_penetration; the seed's measured presets are not carried over.
 # configs/mitral_systole_additions_but_leaflets.yaml is the same without the leaflet law.
 # benchmarks/seed_variants.py runs it beside the seed and each addition alone.
-# Measured (benchmarks/seed_variants.py, refinement 0, 1 core): stops at t = 0.06 s (Newton divergence after 4
-# halvings of dt, 198 s, 36 Newton iterations per step; the leaflet law alone reaches 0.3 s). The waveforms load
-# the soft leaflets from the first step (1.07 kPa at t = 0 and 10.7 kPa by 0.05 s; the seed's ramp: 0.1 and
-# 2.8 kPa), so the faces close under 11 kPa by 0.06 s, where the leaflet scene has 3 kPa; the failing solves
-# restart from residual 1.2e2 after each augmented-Lagrangian update (the multiplier jumps by more than Newton
-# recovers from). Ad hoc (1 core): dt = 0.0025 s reaches 0.062 s at ~35 Newton iterations a step (stopped by
-# hand); the penalty method (penalty 100, no Uzawa passes) needs dt 3e-4 from the first step. Before
-# contact.newton_step_penetration (and with circumferential fibres) it stopped at t = 0.005 s.
+# Measured (benchmarks/seed_variants.py, refinement 0, 1 core): stops at t = 0.036 s (semismooth contact: a
+# step to 0.041 s penetrates 57 um, deeper than 0.25 h, after 9 Newton failures retried with dt halved; 135 s;
+# the leaflet law alone reaches 0.3 s). The waveforms load the soft leaflets from the first step (1.07 kPa at
+# t = 0 and 10.7 kPa by 0.05 s; the seed's ramp: 0.1 and 2.8 kPa), so the faces close over the whole 10.6 mm
+# coaptation face under 6.6 kPa by 0.036 s, where the leaflet scene has 1.3 kPa. With the augmented-Lagrangian
+# node-to-segment contact it reached 0.06 s (Newton divergence after 4 halvings, 198 s: the failing solves
+# restarted from residual 1.2e2 after each multiplier update); the penalty method (penalty 100) needs dt 3e-4
+# from the first step. Before contact.newton_step_penetration (and with circumferential fibres) it stopped at
+# t = 0.005 s.
 
 name: mitral_systole_all_additions
 description: mitral valve in systole with Carreau-Yasuda blood, physiological waveforms, May-Newman-Yin leaflets and basal chordae, monolithic ALE FSI
@@ -128,12 +129,12 @@ output:
   fields: [velocity, pressure, displacement, mesh_displacement, multipliers, von_mises, sigma_x, sigma_y, sigma_z,
            sigma_xy, eps_x, eps_y, eps_xy, speed, vorticity, cell_reynolds, contact_pressure]
 contact:
-  # slave: the posterior leaflet's face (the softer body, E = 2 MPa against 5 MPa; the two faces are meshed
-  # alike): one-pass node-to-segment keeps the slave's nodes out of the master, so the slave is the body whose
-  # nodes would otherwise sink deeper
+  # the seed scene's contact (configs/mitral_systole.yaml): slave the posterior leaflet's face, weighted gap,
+  # semismooth Newton
   pairs:
     - {slave: contact_posterior, master: contact_anterior}
   search_radius: 5.0e-4         # m: 10x the 50 um void, half the leaflet thickness
-  method: augmented_lagrangian
-  penalty: 10.0                 # eps = 10 E_min / h: 3-4 Uzawa passes a step (penalty 1: 9-11, same pressures)
+  method: semismooth_newton
+  discretization: weighted_gap
+  penalty: 10.0                 # c = 10 E_min / h weighs gap against pressure in the complementarity function only
   newton_step_penetration: 1.0e-3   # x h: the leaflet scene's (its header: Newton steps from a separated state)

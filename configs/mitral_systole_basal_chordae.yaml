@@ -22,45 +22,8 @@
 # physiological loading (strut chordae 5.5-5.7 %); Sedransk et al. 2002 (J Heart Valve Dis 11:644), marginal
 # chordae have 68 % thinner cross-sections and fail at 68 % less load than basal ones. The strains this scene
 # computes (CSV <name>_strain) are to be read against Ritchie's.
-# The seed model (Espino, Shepherd & Hukins): the 2D mitral valve closed in systole, monolithic ALE FSI.
-# Parameters: the paper's Table 1 and section 2.3. Geometry: meshes/mitral_2d.py (adult anatomy, sources there),
-# with the coaptation zones below. Leaflet-leaflet contact (the paper's contact boundaries) is inside the
-# monolithic FSI system: frictionless node-to-segment on the P2 displacement (mitral_fsi/contact.py), augmented
-# Lagrangian. Measured at refinement 0 and dt = 0.005 s (14107 dofs, 1651 triangles, 60 steps, 1 core): t = 0.3 s in 60 s, no
-# retry, 8.8 Newton iterations and 0.95 s per step; 46 s on 2 ranks, the same numbers to ~1e-11 (2.5e-8 on
-# the smallest nonzero contact pressure, at the zone's edge). The leaflets touch from t = 0.1 s (seed: contact pressure
-# from 0.1 s); at 0.3 s the contact zone is 2.7-4.9 mm above the tips, 2.35 mm wide, force 46 N/m, mean pressure
-# 19.6 kPa (largest facet mean 25.2 kPa, nodal max 32.4 kPa; seed max 17.4 kPa), and beneath it, towards the tips, the faces stay up to 56 um
-# apart (seed: "the small gap (75 um) ... beneath the main contact zone"); penetration < 1e-10 m.
-# At t = 0.3 s: von Mises max 448 kPa, sigma_x max 542 kPa, sigma_y max 366 kPa, eps_x max 0.158, eps_y max
-# 0.119, speed max 2.10 m/s (seed, Tables 3-4: 521, 583, 359 kPa, 0.194, 0.126, 2.39 m/s); at 0.2 s von Mises
-# 324 kPa, eps_y 0.098 (seed 314 kPa, 0.099). The peaks sit at the clamped corners and grow with refinement
-# (von Mises 448 / 618 / 788 kPa at refinements 0 / 1 / 2: 14107 / 39450 / 133853 dofs, 60 / 195 / 974 s);
-# the contact zone, force and mean pressure do not (refinement 1 / 2: 2.70 / 2.68-4.90 mm, 46.2 / 46.2 N/m,
-# 19.5 / 19.4 kPa, gap beneath 54 / 54 um; facet peak 24.8 / 24.8 kPa, where the nodal max, 25.4 kPa on both,
-# no longer alternates between vertex and mid-edge nodes). dt = 0.0025 s changes none of these
-# beyond the third digit (benchmarks/mitral_systole.py).
-# Radial strain (band means, output.quantities below): along the leaflet a uniform membrane strain (bands
-# within 15%), in the ratio of the moduli between the leaflets (posterior / anterior 2.46-2.56), not rising
-# from annulus to free edge (tests/test_mitral_systole.py, strict xfail); the seed's "radial" strain, its
-# eps_y (peak 12.6% = Table 3's eps_y max), does rise band by band from the annulus (-0.038, posterior, 0.3 s)
-# to the coaptation zone (0.060). Behind the posterior
-# leaflet a downward stream along the wall appears from t = 0.25 s (backward / forward flux through the cut
-# 0.03 at 0.25 s, 0.53 at 0.3 s at refinement 0, over-predicted: 0.078 / 0.083 at refinements 1 / 2). Measured on the builder's default leaflets: the apex
-# pressure inlet needs the backflow term (on by default for pressure boundaries; without it the flow blew up at
-# the apex at t = 0.234 s), and without streamline diffusion the run stopped at t = 0.06 s.
-# Time stepping (benchmarks/time_stepping.py, 1 core): with the Newton solver keeping its LU factorization
-# (newton.reuse_jacobian, default in transient scenes) this run takes 16 s of solve (0.87 factorizations a step
-# instead of 8.8), the same numbers to 1e-10; dt = 0.01 s keeps every Table 3/4 peak within 0.8 % of dt =
-# 0.0025 s in 10 s. The adaptive BDF (time.scheme: adaptive) reaches 0.3 s in 40-42 steps at rtol 1e-2..3e-2
-# but costs more here (22-24 s) and moves the multiplier extremes by 2-3 %: not the default yet.
-# Presets (mitral-fsi run --preset NAME) from `mitral-fsi study configs/mitral_systole.yaml --vary
-# mesh.refinement=0,1,2 --vary time.dt=0.02,0.01,0.005 --times 0.1 0.2 0.3 --quantities anterior_radial_strain_5
-# posterior_radial_strain_5 anterior_radial_stress_5 contact_width` (docs/studies/mitral_systole/study.md, 1 core beside
-# other jobs): the largest relative error of those mesh-converging quantities at 0.1 / 0.2 / 0.3 s against the
-# study's Richardson extrapolation: fast 3.6 % in 9 s (these defaults), balanced 0.6 % in 35 s, accurate 0.34 %
-# in 419 s. The time step barely matters (<= 0.05 % between 0.02 and 0.005 s), the mesh does; the peak stresses
-# at the clamped corners do not converge at all (von Mises 449 / 618 / 788 kPa).
+# The rest of the model (geometry, fluid, leaflets, contact, outputs) is the seed scene's: its header in
+# configs/mitral_systole.yaml has the measurements.
 presets:
   fast: {mesh.refinement: 0, time.dt: 0.02}
   balanced: {mesh.refinement: 1, time.dt: 0.02}
@@ -144,11 +107,11 @@ output:
   fields: [velocity, pressure, displacement, mesh_displacement, multipliers, von_mises, sigma_x, sigma_y, sigma_z,
            sigma_xy, eps_x, eps_y, eps_xy, speed, vorticity, cell_reynolds, contact_pressure]
 contact:
-  # slave: the posterior leaflet's face (the softer body, E = 2 MPa against 5 MPa; the two faces are meshed
-  # alike): one-pass node-to-segment keeps the slave's nodes out of the master, so the slave is the body whose
-  # nodes would otherwise sink deeper
+  # the seed scene's contact (configs/mitral_systole.yaml): slave the posterior leaflet's face, weighted gap,
+  # semismooth Newton
   pairs:
     - {slave: contact_posterior, master: contact_anterior}
   search_radius: 5.0e-4         # m: 10x the 50 um void, half the leaflet thickness
-  method: augmented_lagrangian
-  penalty: 10.0                 # eps = 10 E_min / h: 3-4 Uzawa passes a step (penalty 1: 9-11, same pressures)
+  method: semismooth_newton
+  discretization: weighted_gap
+  penalty: 10.0                 # c = 10 E_min / h weighs gap against pressure in the complementarity function only

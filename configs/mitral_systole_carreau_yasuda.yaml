@@ -12,47 +12,16 @@
 # (27 mPa s at 1 1/s, 9.0 at 10 1/s) and thinner above (4.7 mPa s at 100 1/s, 3.7 at 1000 1/s, -> 3.45).
 # The shear rate is regularized, sqrt(2 D:D + eps^2), eps = 1e-3 1/s (the default), so the consistent Newton
 # Jacobian stays finite in fluid at rest (the initial state).
-# Measured at refinement 0 (1 core, beside other jobs): t = 0.3 s in 60 steps, no retry, 38 s of solve; 950
-# Newton iterations (Newtonian scene: 949) but 102 LU factorizations (52): with the kept factorization
-# (newton.reuse_jacobian) the law's nonlinearity makes more refreshes; with a fresh Jacobian every iteration
-# (reuse_jacobian: never) 5.6 iterations a step to 0.05 s (Newtonian 4.0). The valve barely notices the blood:
-# at 0.3 s von Mises max 448.2 kPa, eps_y max 0.1192, contact force 46.01 N/m, mean contact pressure 19.59 kPa,
-# contact from 0.1 s (all within 0.02 % of the Newtonian run), speed max 2.098 m/s (+0.1 %); the cell
+# Measured (benchmarks/seed_variants.py, refinement 0, dt 0.02 s, 1 core): t = 0.3 s in 15 steps, 13 s, 9.7
+# Newton iterations a step (Newtonian scene: 8.5; with the kept factorization, newton.reuse_jacobian, the law's
+# nonlinearity makes more refreshes; at dt 0.005 s with a fresh Jacobian every iteration 5.6 iterations a step to
+# 0.05 s, Newtonian 4.0). The valve barely notices the blood: at 0.3 s von Mises max 449.1 kPa, eps_y max 0.1189,
+# contact force 45.97 N/m, mean contact pressure 19.75 kPa, contact from 0.1 s (all within 0.02 % of the
+# Newtonian run), speed max 2.094 m/s (+0.1 %); at dt 0.005 s the cell
 # Reynolds number (with the local viscosity) max 2350 (2267), the backward flux behind the posterior
-# leaflet 6.40e-4 m^2/s (6.46e-4). The rest of this header is mitral_systole.yaml's (Newtonian blood).
-#
-# The seed model (Espino, Shepherd & Hukins): the 2D mitral valve closed in systole, monolithic ALE FSI.
-# Parameters: the paper's Table 1 and section 2.3. Geometry: meshes/mitral_2d.py (adult anatomy, sources there),
-# with the coaptation zones below. Leaflet-leaflet contact (the paper's contact boundaries) is inside the
-# monolithic FSI system: frictionless node-to-segment on the P2 displacement (mitral_fsi/contact.py), augmented
-# Lagrangian. Measured at refinement 0 (14107 dofs, 1651 triangles, 60 steps, 1 core): t = 0.3 s in 60 s, no
-# retry, 8.8 Newton iterations and 0.95 s per step; 46 s on 2 ranks, the same numbers to ~1e-11 (2.5e-8 on
-# the smallest nonzero contact pressure, at the zone's edge). The leaflets touch from t = 0.1 s (seed: contact pressure
-# from 0.1 s); at 0.3 s the contact zone is 2.7-4.9 mm above the tips, 2.35 mm wide, force 46 N/m, mean pressure
-# 19.6 kPa (largest facet mean 25.2 kPa, nodal max 32.4 kPa; seed max 17.4 kPa), and beneath it, towards the tips, the faces stay up to 56 um
-# apart (seed: "the small gap (75 um) ... beneath the main contact zone"); penetration < 1e-10 m.
-# At t = 0.3 s: von Mises max 448 kPa, sigma_x max 542 kPa, sigma_y max 366 kPa, eps_x max 0.158, eps_y max
-# 0.119, speed max 2.10 m/s (seed, Tables 3-4: 521, 583, 359 kPa, 0.194, 0.126, 2.39 m/s); at 0.2 s von Mises
-# 324 kPa, eps_y 0.098 (seed 314 kPa, 0.099). The peaks sit at the clamped corners and grow with refinement
-# (von Mises 448 / 618 / 788 kPa at refinements 0 / 1 / 2: 14107 / 39450 / 133853 dofs, 60 / 195 / 974 s);
-# the contact zone, force and mean pressure do not (refinement 1 / 2: 2.70 / 2.68-4.90 mm, 46.2 / 46.2 N/m,
-# 19.5 / 19.4 kPa, gap beneath 54 / 54 um; facet peak 24.8 / 24.8 kPa, where the nodal max, 25.4 kPa on both,
-# no longer alternates between vertex and mid-edge nodes). dt = 0.0025 s changes none of these
-# beyond the third digit (benchmarks/mitral_systole.py).
-# Radial strain (band means, output.quantities below): along the leaflet a uniform membrane strain (bands
-# within 15%), in the ratio of the moduli between the leaflets (posterior / anterior 2.46-2.56), not rising
-# from annulus to free edge (tests/test_mitral_systole.py, strict xfail); the seed's "radial" strain, its
-# eps_y (peak 12.6% = Table 3's eps_y max), does rise band by band from the annulus (-0.038, posterior, 0.3 s)
-# to the coaptation zone (0.060). Behind the posterior
-# leaflet a downward stream along the wall appears from t = 0.25 s (backward / forward flux through the cut
-# 0.03 at 0.25 s, 0.53 at 0.3 s at refinement 0, over-predicted: 0.078 / 0.083 at refinements 1 / 2). Measured on the builder's default leaflets: the apex
-# pressure inlet needs the backflow term (on by default for pressure boundaries; without it the flow blew up at
-# the apex at t = 0.234 s), and without streamline diffusion the run stopped at t = 0.06 s.
-# Time stepping (benchmarks/time_stepping.py, 1 core): with the Newton solver keeping its LU factorization
-# (newton.reuse_jacobian, default in transient scenes) this run takes 16 s of solve (0.87 factorizations a step
-# instead of 8.8), the same numbers to 1e-10; dt = 0.01 s keeps every Table 3/4 peak within 0.8 % of dt =
-# 0.0025 s in 10 s. The adaptive BDF (time.scheme: adaptive) reaches 0.3 s in 40-42 steps at rtol 1e-2..3e-2
-# but costs more here (22-24 s) and moves the multiplier extremes by 2-3 %: not the default yet.
+# leaflet 6.40e-4 m^2/s (6.46e-4).
+# The rest of the model (geometry, fluid, leaflets, contact, outputs) is the seed scene's: its header in
+# configs/mitral_systole.yaml has the measurements.
 name: mitral_systole_carreau_yasuda
 description: mitral valve in systole with shear-thinning (Carreau-Yasuda) blood, apex pressure and aortic outflow ramps, monolithic ALE FSI
 mesh:
@@ -133,11 +102,11 @@ output:
   fields: [velocity, pressure, displacement, mesh_displacement, multipliers, von_mises, sigma_x, sigma_y, sigma_z,
            sigma_xy, eps_x, eps_y, eps_xy, speed, vorticity, cell_reynolds, contact_pressure]
 contact:
-  # slave: the posterior leaflet's face (the softer body, E = 2 MPa against 5 MPa; the two faces are meshed
-  # alike): one-pass node-to-segment keeps the slave's nodes out of the master, so the slave is the body whose
-  # nodes would otherwise sink deeper
+  # the seed scene's contact (configs/mitral_systole.yaml): slave the posterior leaflet's face, weighted gap,
+  # semismooth Newton
   pairs:
     - {slave: contact_posterior, master: contact_anterior}
   search_radius: 5.0e-4         # m: 10x the 50 um void, half the leaflet thickness
-  method: augmented_lagrangian
-  penalty: 10.0                 # eps = 10 E_min / h: 3-4 Uzawa passes a step (penalty 1: 9-11, same pressures)
+  method: semismooth_newton
+  discretization: weighted_gap
+  penalty: 10.0                 # c = 10 E_min / h weighs gap against pressure in the complementarity function only

@@ -46,11 +46,12 @@
 # (1e-3 h: a point that crosses becomes active and gets its stiffness in the next iteration; 0.1 h still
 # cycled between a deep and a separated state). dt = 0.005 s: at the seed's 0.02 s the first 0.03 s need
 # repeated halvings (25-50 Newton iterations lost per failed attempt).
-# Measured (refinement 0, dt 0.005 s, 1 core): t = 0.3 s in 83 s of solve, 61 steps (one halving at the
-# end to land on 0.3 s), 26 Newton iterations per step (augmented-Lagrangian passes and chord iterations
-# included), 231 LU factorizations. At 0.3 s: radial strain (mid-leaflet band) 0.19 / 0.29 (seed scene 0.004 /
+# Measured (refinement 0, dt 0.005 s, 1 core, the seed scene's semismooth contact): t = 0.3 s in 55 s, 61
+# steps (one halving at the end to land on 0.3 s), 10.5 Newton iterations per step (chord iterations
+# included), 180 LU factorizations (with the augmented-Lagrangian node-to-segment contact: 108 s, 26 per step,
+# the same values at 0.3 s to 0.1 %). At 0.3 s: radial strain (mid-leaflet band) 0.19 / 0.29 (seed scene 0.004 /
 # 0.010 as band means; its eps_y max 0.119), eps_x max 0.45, eps_y max 0.35, von Mises max 261 kPa (seed 448),
-# contact force 145 N/m (seed 46) over the whole 10.6 mm coaptation face (seed 2.35 mm), smallest ALE
+# contact force 145 N/m (seed 46) over the whole 10.6 mm coaptation face (seed 2.33 mm), smallest ALE
 # Jacobian 0.45, speed max 2.13 m/s. benchmarks/seed_variants.py compares all variants.
 
 name: mitral_systole_nonlinear_leaflets
@@ -146,12 +147,12 @@ output:
   fields: [velocity, pressure, displacement, mesh_displacement, multipliers, von_mises, sigma_x, sigma_y, sigma_z,
            sigma_xy, eps_x, eps_y, eps_xy, speed, vorticity, cell_reynolds, contact_pressure]
 contact:
-  # slave: the posterior leaflet's face (the softer body, E = 2 MPa against 5 MPa; the two faces are meshed
-  # alike): one-pass node-to-segment keeps the slave's nodes out of the master, so the slave is the body whose
-  # nodes would otherwise sink deeper
+  # the seed scene's contact (configs/mitral_systole.yaml): slave the posterior leaflet's face, weighted gap,
+  # semismooth Newton
   pairs:
     - {slave: contact_posterior, master: contact_anterior}
   search_radius: 5.0e-4         # m: 10x the 50 um void, half the leaflet thickness
-  method: augmented_lagrangian
-  penalty: 10.0                 # eps = 10 E_min / h: 3-4 Uzawa passes a step (penalty 1: 9-11, same pressures)
+  method: semismooth_newton
+  discretization: weighted_gap
+  penalty: 10.0                 # c = 10 E_min / h weighs gap against pressure in the complementarity function only
   newton_step_penetration: 1.0e-3   # x h: Newton steps from a separated state are shortened (see the header)

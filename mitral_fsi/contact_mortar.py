@@ -63,6 +63,18 @@ def split_points(chords: np.ndarray, vertices: np.ndarray, radius: float) -> lis
     return out
 
 
+def piecewise_gauss(cuts: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Gauss points on every piece [c_k, c_k+1] of each facet's ``cuts``: (facet index, parameter, weight) per
+    point, the weights summing to 1 per facet."""
+    facet, xi, w = [np.zeros(0, dtype=np.int64)], [np.zeros(0)], [np.zeros(0)]
+    for f, c in enumerate(cuts):
+        lo, hi = c[:-1, None], c[1:, None]
+        facet.append(np.full(GAUSS_POINTS.size * len(lo), f, dtype=np.int64))
+        xi.append((lo + 0.5 * (hi - lo) * (GAUSS_POINTS + 1.0)).ravel())
+        w.append((0.5 * (hi - lo) * GAUSS_WEIGHTS).ravel())
+    return np.concatenate(facet), np.concatenate(xi), np.concatenate(w)
+
+
 def coo_matrix(comm, sizes, rows, cols, values):
     """A new assembled AIJ matrix with the (global) COO entries summed; ``sizes`` as for PETSc.Mat.setSizes."""
     M = PETSc.Mat().create(comm=comm)
@@ -106,37 +118,25 @@ class MortarMaster:
     # -- every search: the quadrature points and their projections -----------------------------------------------
     def update(self, xdef: np.ndarray, segx: np.ndarray) -> None:
         """The slave quadrature points at the deformed positions ``xdef`` (local V nodes) and their search on the
-        deformed master polyline ``segx`` (the pair's gathered segments)."""
+        deformed master polyline ``segx`` (the pair's gathered segments); points out of contact are dropped."""
         pair = self.pair
         X = xdef[self.facets]                                   # (facets, nodes, 2)
-        cuts = split_points(X[:, [0, -1]], segx.reshape(-1, 2), pair.config.search_radius)
-        facet, xi, w = [], [], []
-        for f, c in enumerate(cuts):
-            lo, hi = c[:-1, None], c[1:, None]
-            facet.append(np.full(GAUSS_POINTS.size * len(lo), f))
-            xi.append((lo + 0.5 * (hi - lo) * (GAUSS_POINTS + 1.0)).ravel())
-            w.append((0.5 * (hi - lo) * GAUSS_WEIGHTS).ravel())
-        facet = np.concatenate(facet or [np.zeros(0, dtype=int)]).astype(np.int64)
-        xi, w = np.concatenate(xi or [np.zeros(0)]), np.concatenate(w or [np.zeros(0)])
+        facet, xi, w = piecewise_gauss(split_points(X[:, [0, -1]], segx.reshape(-1, 2), pair.config.search_radius))
         S, dS = lagrange_1d(xi, self.degree)
-        x = np.einsum("qi,qij->qj", S, X[facet])
         tangent = np.einsum("qi,qij->qj", dS, X[facet])
         J = np.linalg.norm(tangent, axis=1)
-        st = search(x, segx, pair.master, pair.config.search_radius) if len(x) else None
-        keep = ~st["far"] if st is not None else np.zeros(0, dtype=bool)
+        st = search(np.einsum("qi,qij->qj", S, X[facet]), segx, pair.master, pair.config.search_radius)
+        keep = ~st["far"]
+        facet, xi, S, dS = facet[keep], xi[keep], S[keep], dS[keep]
         nn = pair.nn.x.array.reshape(-1, pair.bs)
-        sel = lambda a: a[keep]  # noqa: E731
-        self.points = dict(facet=sel(facet), xi=sel(xi), S=sel(S), dS=sel(dS), W=sel(w * J), w=sel(w),
-                           unit_tangent=sel(tangent / J[:, None]) if len(J) else np.zeros((0, 2)),
-                           nn=np.einsum("qi,qij->qj", sel(S), nn[self.facets[sel(facet)]]))
-        if st is None:
-            self.points.update(sid=np.zeros(0, dtype=int), xi_m=np.zeros(0), clamped=np.zeros(0, dtype=bool),
-                               r=np.zeros((0, 2)), t=np.zeros((0, 2)))
-        else:
-            self.points.update(sid=st["sid"][keep], xi_m=st["xi"][keep], clamped=st["clamped"][keep],
-                               r=st["r"][keep], t=st["t"][keep])
-        eta = self.segment_offset[self.points["sid"]] + self.points["xi_m"] / self.degree
-        self.points["M"], self.points["dM"] = lagrange_1d(eta, self.degree)
+        pt = dict(facet=facet, xi=xi, S=S, dS=dS, w=w[keep], W=(w * J)[keep],
+                  unit_tangent=tangent[keep] / J[keep, None],
+                  nn=np.einsum("qi,qij->qj", S, nn[self.facets[facet]]),  # the carried normal, interpolated
+                  sid=st["sid"][keep], xi_m=st["xi"][keep], clamped=st["clamped"][keep], r=st["r"][keep],
+                  t=st["t"][keep])
+        eta = self.segment_offset[pt["sid"]] + pt["xi_m"] / self.degree
+        pt["M"], pt["dM"] = lagrange_1d(eta, self.degree)
+        self.points = pt
 
     # -- the load and its derivatives --------------------------------------------------------------------------
     def _master_rows(self):

@@ -240,6 +240,15 @@ class Contact:
                 return p.slave_name, p.master_name, depth, bound
         return None
 
+    def penetration_remedy(self) -> str:
+        """What to change when a step penetrates deeper than contact.max_penetration x h, by method."""
+        if self.config.discretization == "weighted_gap":
+            return ("the weighted gaps close at the slave vertices, not at the nodes between them: refine the "
+                    "slave face (mesh.refinement) or reduce time.dt")
+        if self.config.method == "penalty":
+            return "raise contact.penalty or use the augmented Lagrangian"
+        return "raise contact.penalty or lower contact.al_tolerance"
+
     # -- the time loop's physics interface -----------------------------------------------------------------------
     def named_state(self):
         """The augmented-Lagrangian multipliers (the unknowns of the Newton solve are the solid's)."""

@@ -267,8 +267,8 @@ class Simulation:
                 slave, master, depth, bound = deepest
                 raise SimulationError(
                     f"t = {t:.6g} s: {slave!r} penetrates {master!r} by {depth:.3e} m, deeper than "
-                    f"contact.max_penetration x h = {bound:.3e} m (raise contact.penalty or use the "
-                    "augmented Lagrangian)", "penetration")
+                    f"contact.max_penetration x h = {bound:.3e} m ({self.contact.penetration_remedy()})",
+                    "penetration")
         return values
 
     def _check_finite(self, t: float) -> None:

@@ -8,8 +8,8 @@ within 1 % over three mesh levels;
 the solution does not depend on c (the penalty scale only weighs gap against pressure in the complementarity
 function): Hertz with penalty 1 and 100 agree to 1e-8 and the weighted gaps close; the Jacobian of the whole
 blocked system, multiplier block included, against central differences; Hertz against the analytic solution;
-the seed's mitral scene, where the contact force and zone agree with the augmented-Lagrangian run and a step
-needs one Newton solve.
+the seed's mitral scene (whose default this contact is), where the contact force and zone agree with the
+augmented-Lagrangian node-to-segment run and a step needs one Newton solve.
 """
 import dolfinx_solver  # noqa: F401  (initialises MPI/PETSc before dolfinx)
 
@@ -100,14 +100,17 @@ def test_hertz_p0_and_b_converge_over_three_mesh_levels(scene):
 
 
 @pytest.mark.serial
-def test_the_mitral_scene_in_one_newton_solve_per_step():
-    """The seed scene (refinement 0, dt 0.02 s) with the multiplier block: the same contact force and zone as the
-    augmented-Lagrangian node-to-segment run (measured 45.97 against 45.95 N/m at 0.3 s) and no Uzawa passes."""
-    sim = run_scene("mitral_systole", SSN + ["output.report=false"])
-    q = sim.records[-1].quantities
-    assert abs(sim.records[-1].time - 0.3) < 1e-12 and sim.contact.al_iterations == 0
-    assert abs(q["contact_force"] - 45.95) < 0.01 * 45.95, q["contact_force"]
-    assert abs(q["contact_width"] - 2.345e-3) < 0.05 * 2.345e-3, q["contact_width"]
+def test_the_mitral_scene_agrees_with_the_augmented_lagrangian_node_to_segment_contact():
+    """The seed scene (refinement 0, dt 0.02 s; its default contact is this one) against the augmented-Lagrangian
+    node-to-segment contact: the same contact force and zone (measured 45.97 against 45.95 N/m and 2.33 against
+    2.35 mm at 0.3 s), without Uzawa passes."""
+    runs = [run_scene("mitral_systole", ["output.report=false"] + extra) for extra in
+            ([], ["contact.method=augmented_lagrangian", "contact.discretization=node_to_segment"])]
+    assert runs[0].scene.contact.method == "semismooth_newton"
+    q = [r.records[-1].quantities for r in runs]
+    assert all(abs(r.records[-1].time - 0.3) < 1e-12 for r in runs) and runs[0].contact.al_iterations == 0
+    assert abs(q[0]["contact_force"] - q[1]["contact_force"]) < 0.01 * q[1]["contact_force"], q
+    assert abs(q[0]["contact_width"] - q[1]["contact_width"]) < 0.05 * q[1]["contact_width"], q
 
 
 @pytest.mark.skipif(MPI.COMM_WORLD.size == 1, reason="compares this rank count with a serial run")

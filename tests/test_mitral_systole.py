@@ -145,7 +145,10 @@ def test_flow_recirculates_behind_the_posterior_leaflet_as_the_pressure_rises(sy
 # ---------------------------------------------------------------------------------------------------------
 # Leaflet-leaflet contact inside the monolithic FSI system
 # ---------------------------------------------------------------------------------------------------------
-PENETRATION_TOLERANCE = 1e-9  # m: 1e-6 of the leaflet thickness (measured: below 1e-10 m at every step)
+# m: 1e-3 of the leaflet thickness (1 mm). The weighted gaps close exactly where the pressure is positive; the
+# nodal gap of a P2 mid-edge node between two closed vertices is not held at zero (measured deepest -1.9e-7 m at
+# refinements 0 and 1, -5.0e-8 m at 2; node-to-segment holds every node: below 1e-10 m)
+PENETRATION_TOLERANCE = 1e-6
 
 
 LATE = 0.24  # s: a step of the scene's dt = 0.02 s between 0.2 and 0.3 s (the measurements quoted were at 0.25 s)
@@ -166,13 +169,13 @@ def test_contact_pressure_is_positive_and_about_an_order_of_magnitude_below_the_
 def test_mean_contact_pressure_is_about_the_ventricular_pressure(systole):
     """The ventricular pressure on the coaptation zones' outer faces presses them together: the mean pressure
     over the contact zone (force / width) is of the order of the apex pressure, 16.1 kPa at 0.3 s (asked: within
-    a factor 2; measured 19.6, 19.5, 19.4 kPa at refinements 0, 1, 2, where the nodal maximum is 32.4, 25.4,
-    25.4 kPa: at refinement 0 it alternates between the P2 vertex and mid-edge nodes of the zone, as
-    contact_profile.csv shows). The seed's 17.4 kPa is its maximum on 21 contact vertices."""
+    a factor 2; measured 19.8, 19.6, 19.4 kPa at refinements 0, 1, 2, where the nodal maximum is 25.3, 25.5,
+    25.0 kPa; node-to-segment's 32.4 kPa at refinement 0 alternated between the P2 vertex and mid-edge nodes).
+    The seed's 17.4 kPa is its maximum on 21 contact vertices."""
     q = systole.records[-1].quantities
     assert q["contact_pressure_mean"] == pytest.approx(q["contact_force"] / q["contact_width"], rel=1e-12)
     # the facet peak is between the mean and the nodal maximum once the zone spans several facets (measured
-    # 19.6 < 25.2 < 32.4 kPa at 0.3 s)
+    # 19.8 < 25.2 < 25.3 kPa at 0.3 s)
     assert q["contact_pressure_mean"] < q["contact_pressure_peak"] <= q["contact_pressure_max"], q
     assert q["contact_pressure_mean"] < q["contact_pressure_max"], q
     apex = 16000.0 + 100.0  # P = 16 kPa t / T + 100 Pa at t = T
@@ -223,8 +226,15 @@ def test_main_contact_zone_is_above_the_tips_with_a_small_gap_beneath(systole, t
 
 
 def test_no_penetration_beyond_the_tolerance(systole):
+    """Every step's deepest nodal penetration below the tolerance, and at 0.3 s the weighted gaps of the active
+    vertices (positive pressure) closed to round-off of the leaflet thickness."""
     gaps = [r.quantities["contact_min_gap"] for r in systole.records]
     assert min(gaps) > -PENETRATION_TOLERANCE, min(gaps)
+    w = systole.contact.pairs[0].weighted
+    active = w.lam.x.array[w.vertices] > 0.0
+    n_active = systole.comm.allreduce(int(active.sum()), op=MPI.SUM)
+    worst = systole.comm.allreduce(float(np.max(np.abs(w.gap[active]), initial=0.0)), op=MPI.MAX)
+    assert n_active >= 5 and worst < 1e-12, (n_active, worst)
 
 
 def test_contact_pressure_is_written(systole):
@@ -251,6 +261,7 @@ def test_fsi_jacobian_with_contact_is_the_derivative_of_the_residual(systole):
     dx.getArray()[offsets[k]:offsets[k + 1]] = values[:offsets[k + 1] - offsets[k]]
     dx.scale(1e-9 / dx.norm(PETSc.NormType.INFINITY))
     _, fd = central_difference_of_residual(snes, x, dx)  # leaves the state at x
+    sim.solver.invalidate_jacobian()  # the transient scene keeps its factorization: assemble at x
     snes.computeJacobian(x, problem.A)
     Jdx = x.duplicate()
     problem.A.mult(dx, Jdx)
@@ -261,6 +272,7 @@ def test_fsi_jacobian_with_contact_is_the_derivative_of_the_residual(systole):
     # without the contact's entries (slave term through u, master couplings): clearly wrong
     contributors, sim.solver.contributors = sim.solver.contributors, []
     try:
+        sim.solver.invalidate_jacobian()
         snes.computeJacobian(x, problem.A)  # DOLFINx's blocks alone
     finally:
         sim.solver.contributors = contributors

@@ -1,8 +1,9 @@
 """Checkpoint and restart (mitral_fsi/checkpoint.py): a run stopped after k steps and continued equals the run that
 was never stopped, in every CSV column, with contact active across the restart, fixed and adaptive stepping.
 
-The scene: the mitral valve at dt = 0.02 s to 0.16 s (8 BDF2 steps; the leaflets touch from t = 0.1 s), cut
-at the first step with contact (BDF2: step 5, t = 0.1 s), so that the restarted steps continue a contact.
+The scene: the mitral valve at dt = 0.02 s to 0.16 s (8 BDF2 steps; adaptive: to 0.2 s; the leaflets touch from
+t = 0.1 s), cut at the first step with contact (BDF2: step 5, t = 0.1 s), so that the restarted steps continue
+a contact.
 
 Tolerance. On one rank the restarted run repeats the same floating-point operations: equality is exact
 (asserted to 1e-12 relative, every column). On two ranks two runs of the same scene, neither interrupted,
@@ -33,7 +34,7 @@ SCENE = ["time.dt=0.02", "time.rtol=3e-2",
 SCHEMES = ["bdf2", "adaptive"]
 
 
-END = {"bdf2": 0.16, "adaptive": 0.16}
+END = {"bdf2": 0.16, "adaptive": 0.2}  # the adaptive steps grow to 0.04 s: 0.2 s leaves steps after the cut
 
 
 def scene(*extra, scheme="bdf2"):

@@ -50,8 +50,8 @@ class ContactPair:
 @dataclass(frozen=True)
 class ContactConfig:
     """Frictionless contact between tagged solid boundaries (mitral_fsi/contact.py): node-to-segment or weighted
-    gap (``discretization``), one-pass (the master gets the exact reaction), penalty or augmented Lagrangian,
-    consistent Jacobian.
+    gap (``discretization``), one-pass (the master gets the exact reaction), penalty, augmented Lagrangian or
+    semismooth Newton, consistent Jacobian.
 
     The penalty is ``eps = penalty * E_min / h`` with ``E_min`` the smaller Young's modulus of the pair's two
     bodies and ``h`` the smallest reference facet length of the slave boundary."""
@@ -61,10 +61,12 @@ class ContactConfig:
                                                                    "master boundary are not in contact"))
     # semismooth_newton: the weighted-gap pressures are unknowns of the Newton solve (a P1 multiplier block),
     # with the complementarity condition lam_j = max(0, lam_j - penalty_scale g_j) as their equations: one Newton
-    # solve per step, g_j = 0 where active (mitral_fsi/contact_multiplier.py); solid-only scenes, weighted_gap
+    # solve per step, g_j = 0 where active (mitral_fsi/contact_multiplier.py); solid-only and FSI scenes, with
+    # discretization: weighted_gap
     method: Literal["penalty", "augmented_lagrangian", "semismooth_newton"] = "augmented_lagrangian"
     # node_to_segment: the pressure at every slave node; weighted_gap: a P1 pressure at the slave vertices from
-    # the gap weighted by the vertex basis functions (mortar-type, mitral_fsi/contact_weighted_gap.py)
+    # the gap weighted by the vertex basis functions, the master loaded segment to segment (mortar-type:
+    # mitral_fsi/contact_weighted_gap.py, contact_mortar.py; it passes the patch test on an elastic master)
     discretization: Literal["node_to_segment", "weighted_gap"] = "node_to_segment"
     penalty: float = field(default=1.0, metadata=rng(gt=0, le=1e8, doc="relative to E_min / h"))
     al_max_iterations: int = field(default=30, metadata=rng(ge=1, le=200, doc="Uzawa updates per solve"))

@@ -198,10 +198,8 @@ def _profile_tables(run: RunValues, times) -> list[str]:
             run, times, "The contact zone",
             "Width: the deformed length of the slave face in contact; force: the contact force per unit "
             "depth; mean pressure: force / width; peak: the largest mean pressure over one slave facet; max: "
-            "the largest nodal pressure (the seed's Table 3 column). On P2 faces the nodal pressure alternates "
-            "between vertex and mid-edge nodes on coarse meshes: the mean and the peak converge under mesh "
-            "refinement where the nodal maximum does not (the peak averages over a facet, so on a zone "
-            "narrower than one facet it is below the mean).",
+            "the largest nodal pressure (the seed's Table 3 column). " + PRESSURE_NOTES[_weighted_gap(run)] +
+            " (The peak averages over a facet, so on a zone narrower than one facet it is below the mean.)",
             ["pair", "width (mm)", "force (N/m)", "mean pressure (Pa)", "peak pressure (Pa)", "max pressure (Pa)"],
             contacts,
             lambda row, name: [row[f"{name}_width"] * 1e3, row[f"{name}_force"], row[f"{name}_pressure_mean"],
@@ -263,7 +261,7 @@ def write_report(results_dir, times=DEFAULT_TIMES, seed_tables=SEED_TABLES, figu
     lines += ["", "## Figures", ""]
     for path in figures:
         path = Path(path)
-        caption = _caption(path.name)
+        caption = _caption(path.name, _weighted_gap(run))
         lines += [f"![{caption}]({path.relative_to(results_dir) if path.is_relative_to(results_dir) else path})",
                   "", f"*{caption}*", ""]
     report = results_dir / "report.md"
@@ -271,7 +269,25 @@ def write_report(results_dir, times=DEFAULT_TIMES, seed_tables=SEED_TABLES, figu
     return report
 
 
-def _caption(file_name: str) -> str:
+# what the nodal contact pressure is, by the run's contact discretization (weighted gap or not)
+PRESSURE_NOTES = {
+    False: ("Node-to-segment on P2 faces: the nodal pressure alternates between vertex and mid-edge nodes on "
+            "coarse meshes, so the mean and the peak converge under mesh refinement where the nodal maximum "
+            "does not."),
+    True: ("Weighted gap: the pressure is a P1 field of vertex values (a mid-edge node carries the mean of its "
+           "facet's vertices), so the nodal maximum converges with the mesh as the mean and the peak do."),
+}
+PROFILE_NOTES = {
+    False: "the node-to-node wiggle is that of P2 node-to-segment contact.",
+    True: "the pressure is the weighted gap's P1 field, linear along each facet.",
+}
+
+
+def _weighted_gap(run: RunValues) -> bool:
+    return (run.scene.get("contact") or {}).get("discretization") == "weighted_gap"
+
+
+def _caption(file_name: str, weighted_gap: bool = False) -> str:
     t = file_name.rsplit("_t", 1)[-1].removesuffix(".png").replace("p", ".")
     if file_name.startswith("flow_and_leaflet_stress"):
         return (f"Flow and leaflet stress at t = {t} s (the seed's Figure 2): velocity magnitude (m/s) on the "
@@ -283,7 +299,7 @@ def _caption(file_name: str) -> str:
         return (f"Contact pressure on the slave face (Figure 3b): left, on the deformed coaptation zone at t = {t} s "
                 "(Pa); right, along the face at each report time (kPa; position in the reference configuration "
                 "from the face's end of smallest coordinate along it, here the tip end). Every slave node is "
-                "drawn, mid-edge nodes too: the node-to-node wiggle is that of P2 node-to-segment contact.")
+                "drawn, mid-edge nodes too: " + PROFILE_NOTES[weighted_gap])
     return file_name
 
 

@@ -1,0 +1,42 @@
+"""The segment-to-segment helpers of mitral_fsi/contact_mortar.py, each alone (pure numpy): the facet shape
+functions, the split points of a slave facet at the master's vertices, and the piecewise Gauss rule. The whole
+master load is tested by the contact patch test on an elastic master (tests/test_contact_weighted_gap.py,
+test_contact_semismooth.py) and its derivative against central differences there."""
+import numpy as np
+import pytest
+
+from mitral_fsi.contact_mortar import lagrange_1d, piecewise_gauss, split_points
+
+
+@pytest.mark.parametrize("degree", [1, 2])
+def test_shape_functions_are_a_nodal_partition_of_unity_with_their_derivatives(degree):
+    nodes = np.linspace(0.0, 1.0, degree + 1)  # (start, [midpoint,] end): the columns' order
+    N, _ = lagrange_1d(nodes, degree)
+    assert np.allclose(N, np.eye(degree + 1), atol=1e-15)
+    xi = np.linspace(0.0, 1.0, 11)
+    N, dN = lagrange_1d(xi, degree)
+    assert np.allclose(N.sum(axis=1), 1.0) and np.allclose(dN.sum(axis=1), 0.0)
+    h = 1e-6
+    fd = (lagrange_1d(xi + h, degree)[0] - lagrange_1d(xi - h, degree)[0]) / (2 * h)
+    assert np.allclose(dN, fd, atol=1e-8)
+
+
+def test_a_facet_is_split_where_the_master_vertices_project_within_the_radius():
+    chord = np.array([[[0.0, 0.0], [1.0, 0.0]]])
+    vertices = np.array([[-0.5, 0.01], [0.25, 0.01], [0.6, -0.02], [0.5, 3.0], [1.0, 0.0], [1.5, 0.0]])
+    (cuts,) = split_points(chord, vertices, radius=0.1)
+    # outside [0, 1], farther than the radius, or at an end: no cut
+    assert np.allclose(cuts, [0.0, 0.25, 0.6, 1.0])
+
+
+def test_the_piecewise_gauss_rule_integrates_quintics_exactly_on_every_piece():
+    cuts = [np.array([0.0, 0.3, 1.0]), np.array([0.0, 1.0])]
+    facet, xi, w = piecewise_gauss(cuts)
+    assert list(np.bincount(facet)) == [6, 3]
+    for f in (0, 1):
+        sel = facet == f
+        assert np.sum(w[sel]) == pytest.approx(1.0, rel=1e-14)
+        assert np.sum(w[sel] * xi[sel] ** 5) == pytest.approx(1.0 / 6.0, rel=1e-13)
+    # a kink at 0.3 is integrated exactly when 0.3 is a cut: |xi - 0.3|
+    sel = facet == 0
+    assert np.sum(w[sel] * np.abs(xi[sel] - 0.3)) == pytest.approx((0.3**2 + 0.7**2) / 2.0, rel=1e-13)
