@@ -25,6 +25,8 @@ SCENE = ROOT / "configs" / "mitral_systole.yaml"
 LANDING = "output.times=[0.1, 0.2, 0.3]"
 RUNS = {
     "reference": ["time.scheme=bdf2", "time.dt=0.0025", "newton.reuse_jacobian=never"],
+    "default": [],
+    "bdf2 0.02 reuse": ["time.scheme=bdf2", "time.dt=0.02"],
     "bdf2 0.0025 reuse": ["time.scheme=bdf2", "time.dt=0.0025"],
     "bdf2 0.005 no reuse": ["time.scheme=bdf2", "time.dt=0.005", "newton.reuse_jacobian=never"],
     "bdf2 0.005 reuse": ["time.scheme=bdf2", "time.dt=0.005"],
@@ -37,6 +39,9 @@ RUNS = {
                                "petsc.snes_lag_jacobian=2", "petsc.snes_lag_jacobian_persists=true"],
     "adaptive 1e-2 k<=2": ["time.scheme=adaptive", "time.rtol=1e-2", "time.max_order=2", "time.dt=0.002"],
     "adaptive 3e-2 k<=4": ["time.scheme=adaptive", "time.rtol=3e-2", "time.max_order=4", "time.dt=0.002"],
+    "bdf2 1/60 reuse": ["time.scheme=bdf2", "time.dt=0.016666666666666666"],
+    "adaptive 1e-1 dt_max 1/60": ["time.scheme=adaptive", "time.rtol=1e-1", "time.max_order=2",
+                                  "time.dt=0.016666666666666666", "time.dt_max=0.016666666666666666"],
 }
 PEAKS = ["von_mises_max", "sigma_x_max", "sigma_y_max", "eps_x_max", "eps_y_max", "speed_max",
          "lambda_x_min", "lambda_x_max", "lambda_y_min", "lambda_y_max"]

@@ -29,22 +29,24 @@
 # 0.03 at 0.25 s, 0.53 at 0.3 s at refinement 0, over-predicted: 0.078 / 0.083 at refinements 1 / 2). Measured on the builder's default leaflets: the apex
 # pressure inlet needs the backflow term (on by default for pressure boundaries; without it the flow blew up at
 # the apex at t = 0.234 s), and without streamline diffusion the run stopped at t = 0.06 s.
-# Time stepping (benchmarks/time_stepping.py, 1 core): with the Newton solver keeping its LU factorization
-# (newton.reuse_jacobian, default in transient scenes) this run takes 16 s of solve (0.87 factorizations a step
-# instead of 8.8), the same numbers to 1e-10; dt = 0.01 s keeps every Table 3/4 peak within 0.8 % of dt =
-# 0.0025 s in 10 s. The adaptive BDF (time.scheme: adaptive) reaches 0.3 s in 40-42 steps at rtol 1e-2..3e-2
-# but costs more here (22-24 s) and moves the multiplier extremes by 2-3 %: not the default yet.
+# Time stepping: the time: block below (benchmarks/time_stepping.py; the Newton solver keeps its LU
+# factorization across iterations and steps, newton.reuse_jacobian, 1.4 factorizations a step).
 # Presets (mitral-fsi run --preset NAME) from `mitral-fsi study configs/mitral_systole.yaml --vary
-# mesh.refinement=0,1,2 --vary time.dt=0.02,0.01,0.005 --times 0.1 0.2 0.3 --quantities anterior_radial_strain_5
-# posterior_radial_strain_5 anterior_radial_stress_5 contact_width --np 2` (docs/studies/mitral_systole/study.md,
-# 9 runs in 12.3 min on 2 cores): the largest relative error of those mesh-converging quantities at 0.1 / 0.2 /
-# 0.3 s against the study's Richardson extrapolation: fast 3.6 % in 7 s (these defaults), balanced 0.6 % in 22 s,
-# accurate 0.34 % in 205 s (2 ranks each). The time step barely matters (<= 0.05 % between 0.02 and 0.005 s), the mesh does; the peak stresses
-# at the clamped corners do not converge at all (von Mises 449 / 618 / 788 kPa).
+# mesh.refinement=0,1,2 --vary time.dt_max=0.016666666666666666,0.01,0.005 --times 0.1 0.2 0.3 --quantities
+# anterior_radial_strain_5 posterior_radial_strain_5 anterior_radial_stress_5 contact_width --np 2`
+# (docs/studies/mitral_systole/study.md, 9 runs in 11.7 min on 2 cores, contended): the largest relative error
+# of those mesh-converging quantities against the study's Richardson extrapolation is the contact width's, at
+# 0.1 / 0.2 / 0.3 s: fast 5.2 % in 12 s (these defaults), balanced 6.1 % in 34 s, accurate 2.4 % in 228 s (2
+# ranks each); at 0.2 / 0.3 s alone 5.0 / 1.9 / 0.72 %. At 0.1 s the zone is opening (0.12 mm, less than one
+# slave facet at refinement 0) and its width is set by the onset time, so dt_max matters there (refinement 2:
+# 6.1 % at 1/60 s, 2.4 % at 0.005 s) and nowhere else (<= 0.15 % on the strains and stress). The width converges
+# at first order (the zone ends at a P1 vertex; node-to-segment's P2 nodes resolved it twice as finely: 3.6 /
+# 0.6 % at refinements 0 / 1). The peak stresses at the clamped corners do not converge at all (von Mises 449 /
+# 618 / 788 kPa).
 presets:
-  fast: {mesh.refinement: 0, time.dt: 0.02}
-  balanced: {mesh.refinement: 1, time.dt: 0.02}
-  accurate: {mesh.refinement: 2, time.dt: 0.005}
+  fast: {mesh.refinement: 0}
+  balanced: {mesh.refinement: 1}
+  accurate: {mesh.refinement: 2, time.dt_max: 0.005}
 name: mitral_systole
 description: mitral valve in systole, apex pressure and aortic outflow ramps, monolithic ALE FSI
 mesh:
@@ -95,9 +97,19 @@ ale:
 coupling:
   interfaces: [fsi_anterior, fsi_posterior]
 time:
+  # Adaptive BDF (orders 1-2, local error control on the fields with a time derivative) with the steps capped at
+  # 1/60 s: measured (benchmarks/time_stepping.py, 1 core) every Table 3/4 peak and the contact force at 0.1 /
+  # 0.2 / 0.3 s within 0.91 % of fixed BDF2 at dt 0.0025 s, in 0.15-0.16 of its wall time. The cap, not the
+  # tolerance, sets that accuracy: the limiting column is the interface traction's minimum (Table 4's lambda_y
+  # at 0.3 s), a multiplier, algebraic and so outside the error norm; without the cap every rtol from 3e-3 to
+  # 0.1 moved it by 1.4-4.5 %, and fixed BDF2 at dt 0.02 s by 1.14 %. The mesh-converging quantities of the
+  # presets barely see the step cap (<= 0.15 % between 1/60 and 0.005 s; the contact width at 0.1 s apart).
   mode: transient
-  scheme: bdf2
-  dt: 0.02                      # s (mitral-fsi study: dt 0.02 / 0.01 / 0.005 move the mesh-converged quantities by <= 0.05 %; see presets)
+  scheme: adaptive
+  max_order: 2
+  rtol: 0.1
+  dt: 0.016666666666666666      # s, the first step (1/60 s)
+  dt_max: 0.016666666666666666  # s
   end: 0.3                      # s (T)
 output:
   quantities:

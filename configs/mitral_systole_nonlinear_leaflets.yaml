@@ -123,9 +123,14 @@ ale:
 coupling:
   interfaces: [fsi_anterior, fsi_posterior]
 time:
+  # the seed scene's adaptive BDF (configs/mitral_systole.yaml) with the steps capped at 0.005 s: the seed's
+  # steps need repeated halvings at contact onset (see the header)
   mode: transient
-  scheme: bdf2
-  dt: 0.005                     # s: the seed's 0.02 needs repeated halvings at contact onset (see the header)
+  scheme: adaptive
+  max_order: 2
+  rtol: 0.1
+  dt: 0.005                     # s, the first step
+  dt_max: 0.005                 # s
   end: 0.3                      # s (T)
 output:
   quantities:

@@ -66,9 +66,13 @@ ale:
 coupling:
   interfaces: [fsi_anterior, fsi_posterior]
 time:
+  # the seed scene's adaptive BDF (configs/mitral_systole.yaml: its time: block says why the steps are capped)
   mode: transient
-  scheme: bdf2
-  dt: 0.02                      # s (mitral-fsi study: dt 0.02 / 0.01 / 0.005 move the mesh-converged quantities by <= 0.05 %; see presets)
+  scheme: adaptive
+  max_order: 2
+  rtol: 0.1
+  dt: 0.016666666666666666      # s, the first step (1/60 s)
+  dt_max: 0.016666666666666666  # s
   end: 0.3                      # s (T)
 output:
   quantities:

@@ -118,7 +118,11 @@ class WeightedGap:
         """p_h (>= 0) at the displacement space's nodes ``nodes`` (P2: the mid-edge value is the mean of the
         facet's vertex values)."""
         self._nodes.interpolate(self.p)
-        return self._nodes.x.array[nodes]
+        values = self._nodes.x.array[nodes]
+        # interpolation round-off taken as zero: at a vertex with p = 0 next to one in contact the interpolant
+        # gave 8e-14 Pa on one rank and 0 on two (a different cell evaluates it), which moved the reported zone's
+        # end by a node; the floor is the augmented Lagrangian's round-off floor, 1e-10 E_min
+        return np.where(values > 1e-10 * self.pair.E_min, values, 0.0)
 
     def uzawa(self):
         """lam_j <- p_j; returns (max |d lam|, max lam) over all ranks."""

@@ -13,8 +13,14 @@ try next. ``land`` shortens or splits a step so that the steps end exactly on th
   drops by one, after three it drops to 1 with dt / 4;
 - after a kept step the next order q in {k-1, k, k+1} is the one whose error estimate lets the largest step,
   eta_q = (1 / (bias_q E_q))^(1/(q+1)) (bias 2 at k, 3 at k +- 1: a raise has to pay for itself, and an order
-  change is trusted less than the current order's estimate); a raise is considered only after k + 1 steps at
-  order k and not after a rejection;
+  change is trusted less than the current order's estimate), compared after the caps below (growth cap,
+  ``time.dt_max``, no growth after a rejection): orders that reach the same capped step tie, and a tie goes to
+  the higher order (the same step, a smaller truncation error). Compared before the caps, small errors favour
+  the lower order (its eta grows as E^(-1/2) against E^(-1/3) at order 2) even where no order can take a larger
+  step: measured on the mitral scene (semismooth Newton contact) at rtol 0.1 and dt = dt_max = 1/60 s, that kept
+  BDF1 for 17 of 18 steps and moved lambda_y_min at 0.3 s by 3.6 % from the fixed BDF2 dt = 0.0025 s
+  reference, where BDF2 (this rule) moves it by 0.9 %. A raise is considered only after k + 1 steps at order k
+  and not after a rejection;
 - growth is capped (``GROWTH_CAP``) and small changes are not made (eta in [1, ``KEEP_BAND``) keeps dt): an
   unchanged step keeps the BDF leading coefficient and so lets the solver reuse its factorization;
 - a Newton failure retries with dt / 4; dt below ``time.dt_min`` stops the run with that reason.
@@ -128,7 +134,8 @@ class AdaptiveSteps(_Stateful):
         self._recent_rejection = False
 
     def first(self) -> Step:
-        return Step(self.config.dt, 1)
+        """time.dt, at most time.dt_max (a study varying dt_max alone bounds every step)."""
+        return Step(min(self.config.dt, self.config.dt_max or np.inf), 1)
 
     def _bounded(self, dt: float, t: float, why: str) -> float:
         dt = min(dt, self.config.dt_max) if self.config.dt_max else dt
@@ -177,12 +184,13 @@ class AdaptiveSteps(_Stateful):
         if (k + 1 in errors and k + 1 <= self.max_order and self.steps_at_order >= k + 1
                 and not self._recent_rejection):
             etas[k + 1] = self._eta(errors[k + 1], k + 1, BIAS_CHANGE)
-        order = max(etas, key=lambda q: (etas[q], -q))  # the largest step; a tie goes to the lower order
-        eta = etas[order]
         cap = FIRST_STEPS_GROWTH if (k == 1 and self.accepted <= 3 and not self._recent_rejection) else GROWTH_CAP
-        eta = min(eta, cap)
         if self._recent_rejection:
-            eta = min(eta, 1.0)
+            cap = 1.0
+        if self.config.dt_max:
+            cap = min(cap, max(self.config.dt_max / step.dt, 1.0))
+        order = max(etas, key=lambda q: (min(etas[q], cap), q))  # the largest capped step; a tie: the higher order
+        eta = min(etas[order], cap)
         if order == k and 1.0 <= eta < KEEP_BAND:
             eta = 1.0
         if order != k:

@@ -276,7 +276,7 @@ def run_study(scene_path: str, variations: list[Variation], study_dir: str | Pat
             log(f"[{i}/{len(runs)}] {label}: {text}")
             analysis.write()
             if outcome.status == "interrupted" and forwarder.signalled:
-                log(f"study interrupted; repeat the command to resume (finished runs are kept)")
+                log("study interrupted; repeat the command to resume (finished runs are kept)")
                 return 4
             if outcome.status in ("stopped", "failed", "interrupted"):
                 code = 3

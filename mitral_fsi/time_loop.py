@@ -69,8 +69,12 @@ def run_transient(sim, writers, table, resume: dict | None = None) -> None:
             integrator.begin_step(step.dt, step.order)
             sim.solver.new_step(integrator.leading_coefficient)
             sim.update_loads(t + step.dt, 1.0)
-            if control.adaptive:
-                integrator.predict()
+            # Newton starts from the last accepted state, with every scheme. The adaptive integrator's predictor
+            # (the extrapolation it measures the local error against) is not the start: measured on the mitral
+            # scene (adaptive, rtol 1e-2, dt 0.01 s, dt_max 0.02 s, semismooth Newton contact), the same 22 steps
+            # took 163 Newton iterations and 40 factorizations from the last state, 204 and 58 from the predictor
+            # (an extrapolated displacement overshoots into contact; the initial residual is the new step's load
+            # either way)
             report = sim.solve_step()
             if not report.converged:
                 sim.restore_state(saved)

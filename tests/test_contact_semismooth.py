@@ -124,8 +124,8 @@ def test_quantities_do_not_depend_on_the_rank_count(scene, extra, shared_tmp):
     a, b = parallel.records[-1].quantities, serial.records[-1].quantities
     assert a.keys() == b.keys() and a["contact_force"] > 0.0
     for name in a:
-        # the smallest positive pressure: at the zone's edge a vertex can be active at lam ~ 1e-13 (both lam and
-        # its weighted gap zero: the degenerate case of the complementarity), which round-off decides
-        if name.endswith("wall_time") or "residual" in name or name.endswith("pressure_min"):
+        # (the nodal pressure drops interpolation round-off, which differed between rank counts:
+        # WeightedGap.nodal_pressure)
+        if name.endswith("wall_time") or "residual" in name:
             continue
         assert abs(a[name] - b[name]) <= 1e-8 * max(abs(b[name]), 1e-6 * abs(b["contact_force"])), (name, a[name], b[name])

@@ -316,10 +316,11 @@ def test_the_nonlinear_leaflet_scene_differs_from_the_seed_scene_only_in_its_mat
         assert getattr(nonlinear, section) == getattr(seed, section), section
     assert nonlinear.solid.boundary_conditions == seed.solid.boundary_conditions
     # the two numerical settings the soft leaflets need (the scene's header): Newton steps from a separated
-    # contact state are shortened, and a smaller time step
+    # contact state are shortened, and smaller time steps (first step and cap)
     assert dataclasses.replace(nonlinear.contact, newton_step_penetration=None) == seed.contact
     assert nonlinear.contact.newton_step_penetration == 1e-3 and seed.contact.newton_step_penetration is None
-    assert dataclasses.replace(nonlinear.time, dt=seed.time.dt) == seed.time
+    assert dataclasses.replace(nonlinear.time, dt=seed.time.dt, dt_max=seed.time.dt_max) == seed.time
+    assert nonlinear.time.dt == nonlinear.time.dt_max == 0.005
 
 
 def test_contact_refuses_a_body_without_initial_stiffness(tmp_path, capsys):

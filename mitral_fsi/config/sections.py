@@ -122,9 +122,9 @@ class TimeConfig:
 
     Schemes: ``bdf1`` .. ``bdf5`` take steps of ``dt`` (the first steps at the orders their history allows);
     ``adaptive`` is the variable-step, variable-order BDF with local error control (mitral_fsi/step_control.py):
-    ``dt`` is its first step, the order goes from 1 up to ``max_order``, each step's local error estimate is
-    kept below ``rtol`` x the field's magnitude + ``atol`` (weighted RMS over the fields with a time
-    derivative), the step stays within [``dt_min``, ``dt_max``]. ``max_retries``: step reductions in a row
+    ``dt`` is its first step (at most ``dt_max``), the order goes from 1 up to ``max_order``, each step's local
+    error estimate is kept below ``rtol`` x the field's magnitude + ``atol`` (weighted RMS over the fields with a
+    time derivative), the step stays within [``dt_min``, ``dt_max``]. ``max_retries``: step reductions in a row
     after failed Newton solves before the run stops."""
 
     mode: Literal["steady", "transient"] = "steady"
