@@ -333,8 +333,8 @@ def build_report(results: list[Result], np_: int) -> tuple[list[str], dict]:
     lines = ["# The seed's mitral systole scene against issue 14's additions", "",
              f"`benchmarks/seed_variants.py` on {np_} rank{'s' if np_ > 1 else ''}: each scene run with `mitral-fsi "
              f"run configs/<scene>.yaml --output <this folder>/<scene> --set output.report=false --set "
-             f"time.max_wall={max_wall}` at its own defaults (refinement 0, BDF2; dt = 0.02 s, 0.005 s for the two "
-             "scenes with the leaflet law; up to 4 halvings of dt a step), then read back from its results folder "
+             f"time.max_wall={max_wall}` at its own defaults (refinement 0; the adaptive BDF with its steps capped "
+             "at 1/60 s, 0.005 s for the two scenes with the leaflet law; up to 4 reductions of dt a step), then read back from its results folder "
              "(`<scene>`: the folder). Values at t = 0.3 s, the seed's end of systole, or, "
              "marked †, at the last step a run reached.", "", "## How each run ended", ""]
     header = ["scene", "changes", "ended", "t reached (s)", "steps (rejected)", "Newton per step",
@@ -405,7 +405,7 @@ def build_report(results: list[Result], np_: int) -> tuple[list[str], dict]:
     lines += ["", "## Change against the seed (%)", "",
               "(value − seed) / |seed| at the same time: at 0.3 s, or, for a run that ended before it (†), the "
               "seed at that run's last time (its `quantities.csv` rows and fields interpolated linearly between "
-              "its stored steps, dt = 0.02 s apart). n/a: the seed's value there is missing, zero or below 1 % of "
+              "its stored steps, 1/60 s apart). n/a: the seed's value there is missing, zero or below 1 % of "
               "its own value at 0.3 s; for the contact columns, where the seed's contact force is below 10 % of its "
               "0.3 s value (before its contact starts at 0.1 s, and at its onset).", ""]
     header = ["scene", "t (s)"] + [c.header.split(" (")[0] for c in COLUMNS]

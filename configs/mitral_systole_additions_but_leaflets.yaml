@@ -14,8 +14,8 @@
 # configs/mitral_systole_all_additions.yaml with the other three. Everything else (geometry, contact, ALE, time
 # stepping, outputs) is the seed's; its measured presets are not carried over. benchmarks/seed_variants.py runs
 # this scene beside the seed and each addition alone.
-# Measured (benchmarks/seed_variants.py, refinement 0, dt 0.02 s, 1 core): t = 0.3 s in 15 steps, 15 s (with the
-# augmented-Lagrangian node-to-segment contact: 16 steps, 31 s). At 0.3 s against the seed's scene: von Mises max
+# Measured (benchmarks/seed_variants.py, refinement 0, 1 core): t = 0.3 s in 24 steps (6 rejected), 23 s (fixed
+# BDF2 steps of 0.02 s with the augmented-Lagrangian node-to-segment contact: 16 steps, 31 s). At 0.3 s against the seed's scene: von Mises max
 # 263 kPa (-42 %), eps_y max 0.095 (-20 %), mid-band radial strain -30 / -36 % (anterior / posterior), contact
 # force 62.4 N/m (+36 %), width 3.37 mm (+45 %), zone 2.7-5.9 mm above the tip, gap beneath it 54 um (-4.9 %),
 # posterior bulge 0.34 mm (-69 %),

@@ -12,14 +12,13 @@
 # - basal chordae: solid.chordae, one tension-only tether per leaflet to a papillary anchor, from
 #   configs/mitral_systole_basal_chordae.yaml (and its output.headline, which adds the chordal tensions).
 # Everything else (geometry, contact pair, ALE, outputs) is the seed's, except what the leaflet law needs (its
-# header): dt = 0.005 s and contact.newton_step_penetration; the seed's measured presets are not carried over.
+# header): steps of at most 0.005 s and contact.newton_step_penetration; the seed's measured presets are not carried over.
 # configs/mitral_systole_additions_but_leaflets.yaml is the same without the leaflet law.
 # benchmarks/seed_variants.py runs it beside the seed and each addition alone.
-# Measured (benchmarks/seed_variants.py, refinement 0, 1 core): stops at t = 0.036 s (semismooth contact: a
-# step to 0.041 s penetrates 57 um, deeper than 0.25 h, after 9 Newton failures retried with dt halved; 135 s;
-# the leaflet law alone reaches 0.3 s). The waveforms load the soft leaflets from the first step (1.07 kPa at
+# Measured (benchmarks/seed_variants.py, refinement 0, 1 core): stops at t = 0.035 s (semismooth contact: a
+# step to 0.039 s penetrates 56 um, deeper than 0.25 h; 42 s; the leaflet law alone reaches 0.3 s). The waveforms load the soft leaflets from the first step (1.07 kPa at
 # t = 0 and 10.7 kPa by 0.05 s; the seed's ramp: 0.1 and 2.8 kPa), so the faces close over the whole 10.6 mm
-# coaptation face under 6.6 kPa by 0.036 s, where the leaflet scene has 1.3 kPa. With the augmented-Lagrangian
+# coaptation face under 6.3 kPa by 0.035 s, where the leaflet scene has 2.0 kPa. With the augmented-Lagrangian
 # node-to-segment contact it reached 0.06 s (Newton divergence after 4 halvings, 198 s: the failing solves
 # restarted from residual 1.2e2 after each multiplier update); the penalty method (penalty 100) needs dt 3e-4
 # from the first step. Before contact.newton_step_penetration (and with circumferential fibres) it stopped at

@@ -12,12 +12,12 @@
 # (27 mPa s at 1 1/s, 9.0 at 10 1/s) and thinner above (4.7 mPa s at 100 1/s, 3.7 at 1000 1/s, -> 3.45).
 # The shear rate is regularized, sqrt(2 D:D + eps^2), eps = 1e-3 1/s (the default), so the consistent Newton
 # Jacobian stays finite in fluid at rest (the initial state).
-# Measured (benchmarks/seed_variants.py, refinement 0, dt 0.02 s, 1 core): t = 0.3 s in 15 steps, 13 s, 9.7
-# Newton iterations a step (Newtonian scene: 8.5; with the kept factorization, newton.reuse_jacobian, the law's
+# Measured (benchmarks/seed_variants.py, refinement 0, 1 core): t = 0.3 s in 18 steps, 11 s, 9.4 Newton
+# iterations a step (Newtonian scene: 8.1; with the kept factorization, newton.reuse_jacobian, the law's
 # nonlinearity makes more refreshes; at dt 0.005 s with a fresh Jacobian every iteration 5.6 iterations a step to
-# 0.05 s, Newtonian 4.0). The valve barely notices the blood: at 0.3 s von Mises max 449.1 kPa, eps_y max 0.1189,
-# contact force 45.97 N/m, mean contact pressure 19.75 kPa, contact from 0.1 s (all within 0.02 % of the
-# Newtonian run), speed max 2.094 m/s (+0.1 %); at dt 0.005 s the cell
+# 0.05 s, Newtonian 4.0). The valve barely notices the blood: at 0.3 s von Mises max 449.0 kPa, eps_y max 0.119,
+# contact force 45.98 N/m, mean contact pressure 19.75 kPa, contact from 0.1 s (all within 0.01 % of the
+# Newtonian run), speed max 2.095 m/s (+0.1 %); at dt 0.005 s the cell
 # Reynolds number (with the local viscosity) max 2350 (2267), the backward flux behind the posterior
 # leaflet 6.40e-4 m^2/s (6.46e-4).
 # The rest of the model (geometry, fluid, leaflets, contact, outputs) is the seed scene's: its header in

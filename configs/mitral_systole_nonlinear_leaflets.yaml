@@ -46,10 +46,10 @@
 # (1e-3 h: a point that crosses becomes active and gets its stiffness in the next iteration; 0.1 h still
 # cycled between a deep and a separated state). dt = 0.005 s: at the seed's 0.02 s the first 0.03 s need
 # repeated halvings (25-50 Newton iterations lost per failed attempt).
-# Measured (refinement 0, dt 0.005 s, 1 core, the seed scene's semismooth contact): t = 0.3 s in 55 s, 61
-# steps (one halving at the end to land on 0.3 s), 10.5 Newton iterations per step (chord iterations
-# included), 180 LU factorizations (with the augmented-Lagrangian node-to-segment contact: 108 s, 26 per step,
-# the same values at 0.3 s to 0.1 %). At 0.3 s: radial strain (mid-leaflet band) 0.19 / 0.29 (seed scene 0.004 /
+# Measured (benchmarks/seed_variants.py, refinement 0, steps capped at 0.005 s, 1 core, the seed scene's
+# semismooth contact): t = 0.3 s in 46 s, 64 steps (1 rejected), 10.2 Newton iterations per step (chord
+# iterations included); with fixed BDF2 steps of 0.005 s and the augmented-Lagrangian node-to-segment contact:
+# 108 s, 26 per step, the same values at 0.3 s to 0.1 %. At 0.3 s: radial strain (mid-leaflet band) 0.19 / 0.29 (seed scene 0.004 /
 # 0.010 as band means; its eps_y max 0.119), eps_x max 0.45, eps_y max 0.35, von Mises max 261 kPa (seed 448),
 # contact force 145 N/m (seed 46) over the whole 10.6 mm coaptation face (seed 2.33 mm), smallest ALE
 # Jacobian 0.45, speed max 2.13 m/s. benchmarks/seed_variants.py compares all variants.
