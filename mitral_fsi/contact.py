@@ -176,7 +176,7 @@ class ContactPair(PairJacobian, PairOutputs):
         self._facet_forms = [fem.form(self.pressure * self.stretch * facet_cell * dS),
                              fem.form(self.stretch * facet_cell * dS)]
         self._n_cells_own = msh.topology.index_map(msh.topology.dim).size_local
-        self._N = None
+        self._N = self._M_lam = None  # node-to-segment's N / the mortar's load matrix at the last reaction
         self.state = None
 
     # -- static bookkeeping ----------------------------------------------------------------------------------
@@ -301,7 +301,7 @@ class ContactPair(PairJacobian, PairOutputs):
         slave vector f_S."""
         self._slave_vector()
         if self.mortar is not None:
-            if getattr(self, "_M_lam", None) is not None:
+            if self._M_lam is not None:
                 self._M_lam.destroy()
             self._M_lam = M = self.mortar.load_matrix()
             p = M.createVecRight()

@@ -11,8 +11,8 @@ BDF-k differentiates, at t_{n+1}, the polynomial through (t_{n+1-j}, y_{n+1-j}),
 of order 2, and so on.
 
 Predictor and local error. The predictor extrapolates the polynomial through the k+1 accepted values
-y_n..y_{n-k} to t_{n+1} (``predict`` sets the unknowns to it; the time loop starts Newton from the last
-accepted state instead, see mitral_fsi/time_loop.py). Its error is y^(k+1)/(k+1)! prod_{j=1}^{k+1}(t_{n+1} -
+y_n..y_{n-k} to t_{n+1}; it is only the reference of the error estimate (Newton starts from the last accepted
+state: mitral_fsi/time_loop.py). Its error is y^(k+1)/(k+1)! prod_{j=1}^{k+1}(t_{n+1} -
 t_{n+1-j}) to leading order; the local error of BDF-k is y^(k+1)/(k+1)! prod_{j=1}^{k}(t_{n+1} - t_{n+1-j}) /
 alpha_0. Their ratio gives the estimate
 
@@ -197,13 +197,6 @@ class BDF:
         for j in range(1, points):
             value = value + w[j] * f.history[j].x.array
         return value
-
-    def predict(self) -> None:
-        """Every tracked unknown extrapolated through order + 1 accepted values (the predictor)."""
-        points = min(self.order + 1, len(self.times))
-        for f in self.fields.values():
-            if f.rate_of is None:
-                f.function.x.array[:] = self._extrapolate(f, points)
 
     def estimable_orders(self) -> list[int]:
         """Orders whose local error the stored history can estimate for the step just solved."""

@@ -137,7 +137,6 @@ def _adaptive_run(rtol, end=4.0, max_order=4):
         step = Step(dt, min(step.order, bdf.available_order))
         saved = bdf.state()
         bdf.begin_step(step.dt, step.order)
-        bdf.predict()
         _solve_step(bdf, y)
         errors = {q: bdf.error_norm(q, rtol, 1e-12, MPI.COMM_SELF) for q in bdf.estimable_orders()}
         keep, next_step = control.after_solve(step, errors, t)
@@ -169,7 +168,6 @@ def test_a_rejected_step_leaves_the_state_untouched():
     bdf.start(0.0)
     before = bdf.state()
     bdf.begin_step(0.1, 1)
-    bdf.predict()
     _solve_step(bdf, y)
     bdf.restore(before)
     after = bdf.state()
