@@ -71,6 +71,22 @@ def _forget_solver_options() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    if args.command != "run":
+        return _main(args)
+    # SIGTERM and SIGINT blocked from before the numerical libraries load, so that every thread they start
+    # inherits the block and the kernel hands these signals to the main thread only, which takes them between
+    # Newton solves (run_control.SignalWatch). Why: METIS (MUMPS' ordering) traps SIGTERM itself and longjmps
+    # out of the ordering; a SIGTERM that a library thread took during a symbolic factorization crashed the run
+    # with SIGSEGV (measured: 7 of 36 signalled runs on a loaded machine) instead of checkpointing, exit 4.
+    import signal
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM, signal.SIGINT})
+    try:
+        return _main(args)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def _main(args) -> int:
     # The MPI library must be loaded before dolfinx/petsc4py (the MPICH wheel): import it first, always.
     from mpi4py import MPI
     from .schema import ConfigError

@@ -10,10 +10,13 @@ folder's ``status.json`` (``status``, ``reason``, ``message``, ``time``, ``step`
 
 Signals only set a flag: the step in progress finishes (a Newton solve cannot be cut short without losing it),
 then every rank agrees on the flag (one allreduce per step) and the run checkpoints and stops. A second
-signal of the same kind ends the process at once, with the signal's default action.
+signal of the same kind ends the process at once, with the signal's default action. During a Newton solve the
+signals are held back and delivered when it returns (``SignalWatch.deferred``: MUMPS' METIS ordering traps
+SIGTERM itself and crashed on it), so a second signal then waits for the solve too.
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -66,9 +69,12 @@ class SignalWatch:
                 self._previous[s] = signal.signal(s, self._note)
         except ValueError:  # not the main thread (an embedding application): no handlers, no interruption
             self._previous = {}
+        # taken in this thread (``mitral-fsi run`` blocks them in every thread: cli.main), but not during solves
+        self._mask = signal.pthread_sigmask(signal.SIG_UNBLOCK, self.SIGNALS)
         return self
 
     def __exit__(self, *exc):
+        signal.pthread_sigmask(signal.SIG_SETMASK, self._mask)
         for s, handler in self._previous.items():
             signal.signal(s, handler)
         return False
@@ -78,6 +84,18 @@ class SignalWatch:
             signal.signal(signum, signal.SIG_DFL)
             os.kill(os.getpid(), signum)
         self.received = signum
+
+    @contextlib.contextmanager
+    def deferred(self):
+        """SIGTERM and SIGINT held back while C libraries run (a Newton solve: METIS, MUMPS' ordering, traps
+        SIGTERM itself and crashed when one arrived mid-ordering): blocked in this thread, and in every thread
+        started meanwhile, and delivered, so noted, when the block ends. (Threads started before the run are
+        the caller's: ``mitral-fsi run`` blocks the signals before the libraries start any, cli.main.)"""
+        previous = signal.pthread_sigmask(signal.SIG_BLOCK, self.SIGNALS)
+        try:
+            yield
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
     def requested(self) -> int:
         """The signal number any rank received (0: none)."""

@@ -15,6 +15,9 @@ from .step_record import StepRecord
 def run_steady(sim, writers, table) -> None:
     """Loads raised to their value at t = end in ``load_steps`` increments; a failed increment is
     retried from the last converged one with the remaining increments split in two."""
+    # a steady solve is not interrupted with a checkpoint: the signals keep their default action (the process
+    # ends), taken in this thread (``mitral-fsi run`` blocks them in every thread: cli.main)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, SignalWatch.SIGNALS)
     t = sim.scene.time.end
     increments = sim.scene.time.load_steps
     factor, retries, iterations, wall = 0.0, 0, 0, 0.0
@@ -75,7 +78,8 @@ def run_transient(sim, writers, table, resume: dict | None = None) -> None:
             # took 163 Newton iterations and 40 factorizations from the last state, 204 and 58 from the predictor
             # (an extrapolated displacement overshoots into contact; the initial residual is the new step's load
             # either way)
-            report = sim.solve_step()
+            with signals.deferred():
+                report = sim.solve_step()
             if not report.converged:
                 sim.restore_state(saved)
                 why = (f"SNES reason {report.reason_name} ({report.reason}), residual norms "
