@@ -77,7 +77,8 @@ def main(argv: list[str] | None = None) -> int:
     # inherits the block and the kernel hands these signals to the main thread only, which takes them between
     # Newton solves (run_control.SignalWatch). Why: METIS (MUMPS' ordering) traps SIGTERM itself and longjmps
     # out of the ordering; a SIGTERM that a library thread took during a symbolic factorization crashed the run
-    # with SIGSEGV (measured: 7 of 36 signalled runs on a loaded machine) instead of checkpointing, exit 4.
+    # with SIGSEGV instead of checkpointing with exit 4 (measured on a loaded machine: 7 of 24 signalled runs;
+    # 0 of 16 with the block).
     import signal
     previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM, signal.SIGINT})
     try:
